@@ -10,7 +10,7 @@ packages=(
   # libraries (see docs/architecture.md for why each is there)
   libeigen3-dev libceres-dev libnlopt-cxx-dev libopencv-dev libcli11-dev
   libhdf5-dev hdf5-tools nlohmann-json3-dev libasio-dev libfftw3-dev
-  libplplot-dev plplot-driver-cairo libreadline-dev
+  libplplot-dev plplot-driver-cairo libreadline-dev libssl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   # independent oracles for tests and terminal tests
   python3 python3-numpy python3-scipy python3-h5py python3-pytest tmux gettext

@@ -1,1 +1,1 @@
-drivecal_app(drivecal SOURCES main.cpp DEPS drivecal::acquire CLI11::CLI11)
+drivecal_app(drivecal SOURCES main.cpp DEPS drivecal::acquire drivecal::refit CLI11::CLI11)

@@ -3,11 +3,13 @@
 
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <sstream>
 
 #include "drivecal/acquire/capture_job.hpp"
 #include "drivecal/acquire/inspect.hpp"
 #include "drivecal/core/error.hpp"
 #include "drivecal/core/version.hpp"
+#include "drivecal/refit/refit_command.hpp"
 
 namespace {
 
@@ -90,6 +92,23 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   impulse->callback([&] { job.kind = drivecal::capture::RunKind::kImpulse; });
 
+  drivecal::refit::RefitCommand refit;
+  std::string refit_axes;
+  auto* refit_cmd =
+      app.add_subcommand("refit", "identify every axis of a capture and write the machine profile");
+  refit_cmd->add_option("CAPTURE", refit.capture_file, "capture file (HDF5)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  refit_cmd->add_option("-o,--output", refit.profile_file, "machine profile to write (JSON)")
+      ->required();
+  refit_cmd->add_option("--report", refit.report_directory,
+                        "directory for the report plots (PNG) and index.md");
+  refit_cmd->add_option("--axes", refit_axes, "axes to fit, comma-separated (default: all)");
+  refit_cmd->add_option("--sample-rate", refit.sample_rate_hz,
+                        "runtime sample rate the compensator is built for, Hz (default: the "
+                        "impulse runs' rate)");
+  refit_cmd->add_flag("-q,--quiet", refit.quiet, "no summary table");
+
   std::string inspect_file;
   auto* inspect = app.add_subcommand("inspect", "show what a capture file holds");
   inspect->add_option("FILE", inspect_file, "capture file")->required();
@@ -101,6 +120,13 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (*refit_cmd) {
+      std::stringstream axes(refit_axes);
+      for (std::string axis; std::getline(axes, axis, ',');) {
+        if (!axis.empty()) refit.axes.insert(axis);
+      }
+      return drivecal::refit::run_refit_command(refit, std::cout, std::cerr);
+    }
     if (*inspect) {
       drivecal::acquire::inspect_capture(inspect_file, std::cout);
       return 0;

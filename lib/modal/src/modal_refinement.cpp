@@ -193,6 +193,9 @@ void RefinementOptions::validate() const {
   if (!(term_band_factor >= 1 && std::isfinite(term_band_factor))) {
     option_error("term_band_factor", "must be finite and ≥ 1");
   }
+  if (!(term_band_factor_low >= 1 && std::isfinite(term_band_factor_low))) {
+    option_error("term_band_factor_low", "must be finite and ≥ 1");
+  }
 }
 
 RefinementResult refine_modal_model(const WeightedFrf& data, const ModalModel& start,
@@ -238,7 +241,7 @@ RefinementResult refine_modal_model(const WeightedFrf& data, const ModalModel& s
   // pole's and ζ < max_mode_damping; damped pairs and real poles stay near the band.
   Bounds bounds{std::vector<double>(n, -std::numeric_limits<double>::infinity()),
                 std::vector<double>(n, std::numeric_limits<double>::infinity())};
-  const double w_lo = kTwoPi * data.band_min_hz / options.term_band_factor;
+  const double w_lo = kTwoPi * data.band_min_hz / options.term_band_factor_low;
   const double w_hi = kTwoPi * data.band_max_hz * options.term_band_factor;
   for (std::size_t k = 0; k < layout.modes + layout.pairs; ++k) {
     const std::size_t o = layout.pair_offset(k);
@@ -308,10 +311,6 @@ RefinementResult refine_modal_model(const WeightedFrf& data, const ModalModel& s
   result.final_cost = summary.final_cost;
   result.iterations = static_cast<int>(summary.iterations.size()) - 1;
   result.converged = summary.termination_type == ceres::CONVERGENCE;
-  std::fprintf(stderr, "refit P=%zu it=%d jac=%d res=%d %s %.3f s\n", n, result.iterations,
-               summary.num_jacobian_evaluations, summary.num_residual_evaluations,
-               ceres::TerminationTypeToString(summary.termination_type),
-               summary.total_time_in_seconds);
   result.message = summary.message;
   if (!summary.IsSolutionUsable()) {
     // Keep the start, which is at least the linear fit.

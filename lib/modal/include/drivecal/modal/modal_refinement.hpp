@@ -30,9 +30,12 @@ struct RefinementOptions {
   // Lower bound of every ζ, keeping the refined poles stable (ζ > 0).
   double min_damping_ratio = 1e-4;
   // Upper bound of a damped pair's ζ and bounds of ω, p of damped pairs and real poles relative to
-  // the band: [band_min/term_band_factor, band_max·term_band_factor].
+  // the band: [band_min/term_band_factor_low, band_max·term_band_factor]. Below the band nothing
+  // is measured: a term allowed to move there bends G between 0 Hz and the band's lower edge
+  // unseen, and a compensator built on it is wrong exactly where the force is quasi-static.
   double max_pair_damping = 5.0;
   double term_band_factor = 10.0;
+  double term_band_factor_low = 1.0;
   // Standard deviations from ceres::Covariance (scaled by the residual variance, see the doc).
   bool compute_covariance = true;
 

@@ -217,6 +217,32 @@ TEST_F(RefitCommandTest, WritesAProfileTheSharedReaderAcceptsWithTheFileHash) {
   EXPECT_NE(out.str().find("profile written"), std::string::npos);
 }
 
+TEST_F(RefitCommandTest, WritesTheReportPlotsOfEveryAxisAndTheirIndex) {
+  const auto capture_path = (directory_ / "cap.h5").string();
+  testing::write_capture_file(
+      testing::make_capture({{"X", testing::make_independent_runs(IndependentPlant{}, "X")}}),
+      capture_path);
+  RefitCommand command;
+  command.capture_file = capture_path;
+  command.profile_file = (directory_ / "profile.json").string();
+  command.report_directory = (directory_ / "report").string();
+  std::ostringstream out, err;
+  EXPECT_EQ(run_refit_command(command, out, err), 0) << err.str();
+  for (const char* name :
+       {"frf", "stabilisation", "stribeck", "presliding", "inertia", "compensation"}) {
+    const auto png = directory_ / "report" / (std::string("X_") + name + ".png");
+    EXPECT_TRUE(std::filesystem::exists(png)) << png;
+    if (std::filesystem::exists(png)) {
+      EXPECT_GT(std::filesystem::file_size(png), 10000u) << png;
+    }
+  }
+  std::ifstream index(directory_ / "report" / "index.md");
+  std::stringstream text;
+  text << index.rdbuf();
+  EXPECT_NE(text.str().find("X_frf.png"), std::string::npos) << text.str();
+  EXPECT_NE(out.str().find("report written"), std::string::npos);
+}
+
 TEST_F(RefitCommandTest, AFileThatIsNotACaptureGivesOneLineAndNoProfile) {
   const auto bad = (directory_ / "bad.h5").string();
   std::ofstream(bad) << "not an HDF5 file";

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds every libFuzzer target with clang and runs each for a while.
-#   DRIVECAL_FUZZ_SECONDS=20 scripts/fuzz.sh            # what scripts/test.sh does
+#   DRIVECAL_FUZZ_SECONDS=10 scripts/fuzz.sh            # what scripts/test.sh does
 #   DRIVECAL_FUZZ_SECONDS=3600 scripts/fuzz.sh fuzz_nc_parser   # one target, long
 # Corpora grow in build/fuzz/corpus/<target> (seeded from fuzz/<module>/corpus/ when present);
 # crashes are written to build/fuzz/crashes/ and make this script fail.

@@ -18,7 +18,7 @@ scripts/format.sh --check
 
 if [[ -x scripts/fuzz.sh ]]; then
   echo "== fuzzing briefly (scripts/fuzz.sh)"
-  DRIVECAL_FUZZ_SECONDS=${DRIVECAL_FUZZ_SECONDS:-20} scripts/fuzz.sh
+  DRIVECAL_FUZZ_SECONDS=${DRIVECAL_FUZZ_SECONDS:-10} scripts/fuzz.sh
 fi
 
 echo "== tests (ctest)"

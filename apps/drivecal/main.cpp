@@ -90,6 +90,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   impulse->add_option("--tail-s", job.impulse_tail_s, "recorded after the last hit, s")
       ->capture_default_str();
+  impulse
+      ->add_option("--traverse-feed", job.traverse_feed_mm_per_min,
+                   "feed the axis traverses at during the hits, mm/min (0: hits at standstill, "
+                   "where stiction carries part of the blow; docs/frf.md)")
+      ->capture_default_str();
+  impulse
+      ->add_option("--impulse-window-s", job.impulse_window_s,
+                   "constant-feed time each hit needs before a reversal, s")
+      ->capture_default_str();
   impulse->callback([&] { job.kind = drivecal::capture::RunKind::kImpulse; });
 
   drivecal::refit::RefitCommand refit;

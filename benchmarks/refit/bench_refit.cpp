@@ -14,6 +14,7 @@
 
 #include "drivecal/capture/capture_writer.hpp"
 #include "drivecal/capture/format.hpp"
+#include "drivecal/capture/run_copy.hpp"
 #include "drivecal/nc/program.hpp"
 #include "drivecal/refit/refit.hpp"
 #include "drivecal/sim/machine.hpp"
@@ -75,28 +76,6 @@ capture::Run impulse_run(const sim::MachineDefinition& machine, int axis_index) 
   return run;
 }
 
-void write_run(capture::CaptureWriter& writer, const capture::Run& run) {
-  capture::RunSpec spec;
-  spec.kind = run.kind;
-  spec.axis = run.axis;
-  spec.sample_rate_hz = run.sample_rate_hz;
-  std::vector<const std::vector<double>*> columns;
-  spec.datasets.push_back({std::string(capture::kTime), "s"});
-  columns.push_back(&run.dataset(capture::kTime).values);
-  for (const auto& [name, dataset] : run.datasets) {
-    if (name == capture::kTime) continue;
-    spec.datasets.push_back({name, dataset.unit});
-    columns.push_back(&dataset.values);
-  }
-  auto w = writer.begin_run(run.name, spec);
-  std::vector<double> row(columns.size());
-  for (std::size_t i = 0; i < run.samples; ++i) {
-    for (std::size_t j = 0; j < columns.size(); ++j) row[j] = (*columns[j])[i];
-    w.append_row(row);
-  }
-  w.finish();
-}
-
 const std::filesystem::path& capture_file() {
   static const std::filesystem::path path = [] {
     const auto p = std::filesystem::temp_directory_path() /
@@ -116,8 +95,8 @@ const std::filesystem::path& capture_file() {
       sweep.run.name = "sweep_" + machine.axes[static_cast<std::size_t>(i)].name + "_1";
       std::cerr << "bench_refit: axis " << sweep.run.axis << " sweep "
                 << static_cast<double>(sweep.run.samples) / 1000.0 << " s at 1 kHz\n";
-      write_run(writer, sweep.run);
-      write_run(writer, impulse_run(machine, i));
+      capture::write_run(writer, sweep.run);
+      capture::write_run(writer, impulse_run(machine, i));
     }
     return p;
   }();

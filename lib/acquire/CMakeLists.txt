@@ -2,6 +2,10 @@ drivecal_module(acquire
   SOURCES
     src/sweep_program.cpp
     src/sweep_plan.cpp
+    src/axis_limits.cpp
+    src/impulse_program.cpp
+    src/impulse_plan.cpp
+    src/traverse_monitor.cpp
     src/scope_layout.cpp
     src/datasheet.cpp
     src/local_virtual_tnc.cpp

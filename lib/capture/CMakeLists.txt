@@ -7,6 +7,7 @@ drivecal_module(capture
     src/format.cpp
     src/global_heap_check.cpp
     src/hdf5_support.cpp
+    src/run_copy.cpp
     src/run_writer.cpp
     src/specs.cpp
     src/writer_lock.cpp

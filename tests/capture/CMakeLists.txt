@@ -6,5 +6,6 @@ drivecal_test(capture_test
     capture_reader_test.cpp
     crash_safety_test.cpp
     h5py_oracle_test.cpp
+    run_copy_test.cpp
     test_support.cpp
   DEPS drivecal::capture HDF5::HDF5 nlohmann_json::nlohmann_json)

@@ -5,6 +5,7 @@ drivecal_test(frf_test
   SOURCES
     daq_alignment_test.cpp
     frf_estimator_test.cpp
+    motion_rule_test.cpp
     hit_finder_test.cpp
     synthetic.cpp
     uff58_test.cpp

@@ -7,6 +7,7 @@
 
 #include "drivecal/capture/capture_writer.hpp"
 #include "drivecal/capture/format.hpp"
+#include "drivecal/capture/run_copy.hpp"
 
 namespace drivecal::refit::testing {
 
@@ -93,27 +94,7 @@ capture::Capture make_capture(const std::vector<std::pair<std::string, Independe
 void write_capture_file(const capture::Capture& capture, const std::string& path) {
   std::map<std::string, capture::AxisParameters> axes(capture.axes.begin(), capture.axes.end());
   auto writer = capture::CaptureWriter::create(path, capture.machine, axes);
-  for (const auto& run : capture.runs) {
-    capture::RunSpec spec;
-    spec.kind = run.kind;
-    spec.axis = run.axis;
-    spec.sample_rate_hz = run.sample_rate_hz;
-    std::vector<const std::vector<double>*> columns;
-    spec.datasets.push_back({std::string(capture::kTime), "s"});
-    columns.push_back(&run.dataset(capture::kTime).values);
-    for (const auto& [name, dataset] : run.datasets) {
-      if (name == capture::kTime) continue;
-      spec.datasets.push_back({name, dataset.unit});
-      columns.push_back(&dataset.values);
-    }
-    auto writer_run = writer.begin_run(run.name, spec);
-    std::vector<double> row(columns.size());
-    for (std::size_t i = 0; i < run.samples; ++i) {
-      for (std::size_t j = 0; j < columns.size(); ++j) row[j] = (*columns[j])[i];
-      writer_run.append_row(row);
-    }
-    writer_run.finish();
-  }
+  for (const auto& run : capture.runs) capture::write_run(writer, run);
 }
 
 }  // namespace drivecal::refit::testing

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -149,6 +150,27 @@ TEST(ImpulseHammer, RandomSwingsAreOccasionallyDoubleOrOverloaded) {
   EXPECT_NEAR(overloads / 400.0, 0.1, 0.05);
   std::sort(peaks.begin(), peaks.end());
   EXPECT_NEAR(peaks[peaks.size() / 2], d.hammer.peak_force_N, 0.1 * d.hammer.peak_force_N);
+}
+
+TEST(ImpulseHammer, DefaultOperatorHitsLikeAMachineToolModalHammerWithinTheSensorRange) {
+  // A machine-tool modal hammer (PCB 086D05 class) hits with 1-5 kN; the sensor's range leaves
+  // ordinary hits unclipped, so only the deliberate overloads clip.
+  MachineDefinition d = default_machine();
+  EXPECT_GE(d.hammer.peak_force_N, 1000.0);
+  EXPECT_LE(d.hammer.peak_force_N, 5000.0);
+  d.hammer.overload_probability = 0.0;
+  ImpulseHammer hammer(d.hammer, d.analog_input, d.switches, d.step_s(), 17);
+  std::vector<double> peaks;
+  for (int k = 0; k < 400; ++k) {
+    const HammerHit hit = hammer.schedule({0, {}, false, {}, {}}, k * 1.0);
+    EXPECT_FALSE(hit.overload) << hit.peak_force_N;
+    peaks.push_back(hit.peak_force_N);
+    hammer.step(k * 1.0 + 0.5);
+  }
+  std::sort(peaks.begin(), peaks.end());
+  EXPECT_NEAR(peaks[200], d.hammer.peak_force_N, 0.1 * d.hammer.peak_force_N);
+  EXPECT_LT(peaks.back(), 0.5 * d.hammer.sensor_full_scale_N);
+  EXPECT_GT(peaks[380] / peaks[20], 1.8);  // still the operator's log-normal spread (σ 0.25)
 }
 
 TEST(ImpulseHammer, SensorReadsInTheContractSign) {

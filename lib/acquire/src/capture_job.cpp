@@ -1,17 +1,21 @@
 #include "drivecal/acquire/capture_job.hpp"
 
+#include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <sstream>
 #include <thread>
 
 #include "drivecal/acquire/datasheet.hpp"
+#include "drivecal/acquire/impulse_plan.hpp"
 #include "drivecal/acquire/local_virtual_tnc.hpp"
 #include "drivecal/acquire/operator_link.hpp"
 #include "drivecal/acquire/progress.hpp"
 #include "drivecal/acquire/scope_layout.hpp"
 #include "drivecal/acquire/sweep_plan.hpp"
+#include "drivecal/acquire/traverse_monitor.hpp"
 #include "drivecal/capture/capture_writer.hpp"
 #include "drivecal/capture/format.hpp"
 #include "drivecal/capture/run_writer.hpp"
@@ -31,6 +35,28 @@ extern "C" void on_stop_signal(int) { stop_request().store(true); }
 // find hits themselves, from the whole record).
 constexpr double kLiveHitThreshold_N = 20.0;
 constexpr double kLiveHitRefractory_s = 0.2;
+// Traverse: the delay from asking the simulated operator for a hit to seeing it is taken as this
+// factor times the longest one measured (at least kInitialHitDelay_s); a hit that has not shown
+// this long after that delay is asked for again.
+constexpr double kHitDelayMargin = 1.25;
+constexpr double kHitRequestTimeout_s = 3.0;
+
+// Nominal time from program start until `hits` hits are in on the traverse at the job's rhythm
+// (each pass holds hits from the settled plateau on while the window still fits before its end).
+double expected_traverse_s(const ImpulsePlan& plan, const CaptureJob& job) {
+  const double per_hit_s = kImpulsePlateauSettle_s + kInitialHitDelay_s + job.impulse_window_s;
+  const double spacing_s = job.hit_interval_s + 0.5;
+  int left = job.hits;
+  for (const TraversePass& pass : plan.program.passes) {
+    if (pass.constant_s < per_hit_s) continue;
+    const int fits = 1 + static_cast<int>(std::floor((pass.constant_s - per_hit_s) / spacing_s));
+    if (fits >= left) {
+      return pass.start_s + kImpulsePlateauSettle_s + kInitialHitDelay_s + (left - 1) * spacing_s;
+    }
+    left -= fits;
+  }
+  return plan.nominal_duration_s;
+}
 
 std::string next_run_name(const capture::CaptureWriter& writer, capture::RunKind kind,
                           const std::string& axis) {
@@ -91,11 +117,21 @@ void CaptureJob::validate() const {
     throw InputError("must be within [0.2, 60] s", "option --tail-s");
   }
   if (!(max_duration_s >= 0)) throw InputError("must be >= 0", "option --max-duration-s");
+  if (!(traverse_feed_mm_per_min == 0.0 ||
+        (traverse_feed_mm_per_min >= 10.0 && traverse_feed_mm_per_min <= 100000.0))) {
+    throw InputError("must be 0 (hits at standstill) or within [10, 100000] mm/min",
+                     "option --traverse-feed");
+  }
+  if (!(impulse_window_s >= 0.2 && impulse_window_s <= 10.0)) {
+    throw InputError("must be within [0.2, 10] s", "option --impulse-window-s");
+  }
 }
 
 CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, std::ostream& log) {
   job.validate();
   const bool sweep = job.kind == capture::RunKind::kSweep;
+  // Impulse on a moving axis (docs/frf.md, "Hits on a moving axis").
+  const bool traverse = !sweep && job.traverse_feed_mm_per_min > 0.0;
 
   // ---- the control ---------------------------------------------------------------------------
   std::unique_ptr<LocalVirtualTnc> local;
@@ -162,6 +198,24 @@ CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, s
     upload.overwrite = true;
     control.upload(plan->program_text, plan->remote_path, upload);
   }
+  std::optional<ImpulsePlan> impulse_plan;
+  if (traverse) {
+    impulse_plan = plan_impulse(job, summary.datasheet, control);
+    const TraverseProgram& p = impulse_plan->program;
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "Traverse program %s: %zu passes between %.1f and %.1f mm at F%.0f "
+                  "(%.2f rad/s), %.1f s at constant feed per pass, nominal ",
+                  impulse_plan->remote_path.c_str(), p.passes.size(), p.low_mm, p.high_mm,
+                  p.feed_mm_per_min, p.motor_speed_rad_per_s, p.full_pass_constant_s);
+    log << line << format_duration(impulse_plan->nominal_duration_s) << "\n";
+    lsv2client::UploadOptions upload;
+    upload.overwrite = true;
+    control.upload(impulse_plan->program_text, impulse_plan->remote_path, upload);
+  }
+  const std::string program_path =
+      sweep ? plan->remote_path : (traverse ? impulse_plan->remote_path : std::string());
+  summary.traverse_feed_mm_per_min = traverse ? impulse_plan->program.feed_mm_per_min : 0.0;
 
   // ---- scope ---------------------------------------------------------------------------------
   ScopeLayout layout = job.scope_map_file.empty()
@@ -194,20 +248,41 @@ CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, s
     spec.attributes["program"] = plan->remote_path;
     spec.attributes["program_text"] = plan->program_text;
   }
+  if (!sweep) {
+    spec.attributes["traverse_feed_mm_per_min"] = summary.traverse_feed_mm_per_min;
+    if (impulse_plan) {
+      spec.attributes["program"] = impulse_plan->remote_path;
+      spec.attributes["program_text"] = impulse_plan->program_text;
+    }
+  }
+  if (traverse && spec.index_of(capture::kVelocity) >= spec.datasets.size()) {
+    throw InputError("the scope layout records no velocity", "impulse traverse",
+                     "an impulse run needs 'velocity' (docs/capture-format.md)");
+  }
   capture::RunWriter run = writer.begin_run(summary.run, spec);
   log << "Recording run '" << summary.run << "' at " << spec.sample_rate_hz << " Hz, "
       << resolved.size() << " signals into " << job.output_file << "\n";
 
   // ---- start the test ------------------------------------------------------------------------
-  if (sweep) {
+  if (sweep || traverse) {
     if (simulated_operator) {
-      simulated_operator->command("select " + plan->remote_path);
+      simulated_operator->command("select " + program_path);
       simulated_operator->command("start");
-      log << "The simulated operator selected " << plan->remote_path
-          << " and pressed cycle start\n";
-    } else {
-      log << "At the machine: select " << plan->remote_path
+      log << "The simulated operator selected " << program_path << " and pressed cycle start\n";
+      if (traverse) {
+        log << "The simulated operator will hit the " << job.axis << " table " << job.hits
+            << " times while it traverses at constant feed, asked one hit at a time\n";
+      }
+    } else if (sweep) {
+      log << "At the machine: select " << program_path
           << " in program run (full sequence) and press NC start. Recording is running.\n";
+    } else {
+      log << "At the machine: select " << program_path
+          << " in program run (full sequence) and press NC start. Then hit the " << job.axis
+          << " table " << job.hits << " times along the axis, about " << job.hit_interval_s
+          << " s apart, close to the nut: hit the table while it traverses at constant feed, "
+             "not near the reversals; hits near a reversal are rejected automatically. "
+             "Recording is running.\n";
     }
   } else if (simulated_operator) {
     std::ostringstream cmd;
@@ -224,19 +299,47 @@ CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, s
   // ---- record --------------------------------------------------------------------------------
   const double rate_hz = spec.sample_rate_hz;
   const double expected_s =
-      sweep ? plan->nominal_duration_s : job.hits * job.hit_interval_s + job.impulse_tail_s;
-  const double max_s = job.max_duration_s > 0 ? job.max_duration_s : expected_s * 1.6 + 30.0;
+      sweep ? plan->nominal_duration_s
+            : (traverse ? expected_traverse_s(*impulse_plan, job) + job.impulse_tail_s
+                        : job.hits * job.hit_interval_s + job.impulse_tail_s);
+  const double max_s = job.max_duration_s > 0 ? job.max_duration_s
+                                              : (traverse ? impulse_plan->nominal_duration_s + 30.0
+                                                          : expected_s * 1.6 + 30.0);
   ProgressBar progress(sweep ? "sweep  " : "impulse", expected_s);
   const std::size_t n_signals = resolved.size();
   std::vector<double> rows;
   std::uint64_t sample_index = 0;
-  bool program_started = !sweep;
+  const bool programmed = sweep || traverse;
+  bool program_started = !programmed;
   std::optional<double> end_at_s;  // stop recording at this time (tail after the end)
   double next_status_poll_s = 0.0;
   int hits_seen = 0;
   bool in_pulse = false;
   double last_pulse_end_s = -1e9;
   const std::size_t hammer_column = spec.index_of(capture::kHammerForce);
+  // Traverse: where the axis is and whether it runs at constant feed, from the recorded signals.
+  std::optional<TraverseMonitor> monitor;
+  const std::size_t velocity_column = spec.index_of(capture::kVelocity);
+  const std::size_t position_column = spec.index_of(capture::kPosition);
+  const bool has_position = position_column < spec.datasets.size();
+  if (traverse) {
+    TraverseMonitorOptions o;
+    o.sample_rate_hz = rate_hz;
+    o.commanded_motor_speed_rad_per_s = impulse_plan->program.motor_speed_rad_per_s;
+    o.lead_mm = summary.datasheet.screw_lead_mm;
+    o.low_mm = impulse_plan->program.low_mm;
+    o.high_mm = impulse_plan->program.high_mm;
+    o.start_mm = impulse_plan->start_mm;
+    monitor.emplace(o);
+    log << "Hit placement: constant feed for " << kImpulsePlateauSettle_s << " s and "
+        << job.impulse_window_s << " s of it left before the reversal; position from "
+        << (has_position ? "the recorded position" : "the integrated velocity") << "\n";
+  }
+  bool hit_pending = false;  // asked the simulated operator, not yet seen
+  double hit_requested_s = 0.0;
+  double last_hit_s = -1e9;
+  double longest_hit_delay_s = 0.0;
+  int hits_requested = 0;
   std::string stop_reason = "finished";
   bool complete = true;
   stop_request().store(false);
@@ -249,11 +352,16 @@ CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, s
       }
       const auto& block = stream.next_block();
       sample_index += block.lost_before * block.samples_per_signal;
+      if (monitor) monitor->skip(block.lost_before * block.samples_per_signal);
       rows.resize(block.samples_per_signal * (n_signals + 1));
       for (std::size_t k = 0; k < block.samples_per_signal; ++k) {
         double* row = rows.data() + k * (n_signals + 1);
         row[0] = static_cast<double>(sample_index + k) / rate_hz;
         for (std::size_t s = 0; s < n_signals; ++s) row[s + 1] = block.signal(s)[k] * factors[s];
+        if (monitor) {
+          monitor->add(row[velocity_column],
+                       has_position ? std::optional<double>(row[position_column]) : std::nullopt);
+        }
         if (hammer_column < spec.datasets.size()) {
           // Live hit counter for progress and prompts: a rise above the threshold that is not
           // within the refractory time of the previous pulse's end.
@@ -262,9 +370,35 @@ CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, s
           if (!in_pulse && force_N > kLiveHitThreshold_N) {
             in_pulse = true;
             if (t_s - last_pulse_end_s > kLiveHitRefractory_s) {
-              ++hits_seen;
-              if (!simulated_operator && hits_seen < job.hits) {
-                log << "\nhit " << hits_seen << " of " << job.hits << " recorded\n";
+              if (hit_pending) {
+                longest_hit_delay_s = std::max(longest_hit_delay_s, t_s - hit_requested_s);
+                hit_pending = false;
+              }
+              last_hit_s = t_s;
+              // On a traverse only hits on the constant feed with the window before the
+              // reversal count.
+              const bool counts = !monitor || (monitor->on_plateau() &&
+                                               monitor->remaining_s() >= job.impulse_window_s);
+              if (counts) {
+                ++hits_seen;
+                if (!simulated_operator && hits_seen < job.hits) {
+                  log << "\nhit " << hits_seen << " of " << job.hits << " recorded\n";
+                }
+              } else {
+                ++summary.hits_off_plateau;
+                char line[200];
+                if (monitor->on_plateau()) {
+                  std::snprintf(line, sizeof line,
+                                "\nhit at %.2f s too close to a reversal (%.2f s of constant "
+                                "feed left, %.2f s needed): not counted, hit again\n",
+                                t_s, monitor->remaining_s(), job.impulse_window_s);
+                } else {
+                  std::snprintf(line, sizeof line,
+                                "\nhit at %.2f s while the axis was not at constant feed: not "
+                                "counted, hit again\n",
+                                t_s);
+                }
+                log << line;
               }
             }
           } else if (in_pulse && force_N < 0.5 * kLiveHitThreshold_N) {
@@ -277,13 +411,18 @@ CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, s
       sample_index += block.samples_per_signal;
       const double t_s = static_cast<double>(sample_index) / rate_hz;
 
-      if (sweep && t_s >= next_status_poll_s) {
+      if (programmed && t_s >= next_status_poll_s) {
         next_status_poll_s = t_s + 0.25;
         const auto status = control.program_status();
         if (status == lsv2::ProgramStatus::kStarted) program_started = true;
         if (program_started && !end_at_s) {
           if (status == lsv2::ProgramStatus::kFinished) {
             end_at_s = t_s + 0.5;
+            if (traverse && hits_seen < job.hits) {
+              end_at_s = t_s + 0.2;
+              stop_reason = "the traverse program ended before all hits were in";
+              complete = false;
+            }
           } else if (status == lsv2::ProgramStatus::kCancelled ||
                      status == lsv2::ProgramStatus::kError ||
                      status == lsv2::ProgramStatus::kInterrupted) {
@@ -294,6 +433,26 @@ CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, s
         }
       }
       if (!sweep && !end_at_s && hits_seen >= job.hits) end_at_s = t_s + job.impulse_tail_s;
+      // Traverse: ask the simulated operator for the next hit once the axis has settled on the
+      // constant feed, the rhythm allows it, and the hit (after its delay) and its window fit
+      // before the reversal.
+      if (traverse && simulated_operator && program_started && !end_at_s && hits_seen < job.hits) {
+        const double delay_s = std::max(kInitialHitDelay_s, kHitDelayMargin * longest_hit_delay_s);
+        if (hit_pending && t_s - hit_requested_s > delay_s + kHitRequestTimeout_s) {
+          log << "\nthe hit asked for at " << hit_requested_s
+              << " s did not show in the hammer force: asking again\n";
+          hit_pending = false;
+        }
+        const double settle_s = hits_requested == 0 ? kFirstHitPlateau_s : kImpulsePlateauSettle_s;
+        if (!hit_pending && monitor->plateau_s() >= settle_s &&
+            t_s - last_hit_s >= job.hit_interval_s &&
+            monitor->remaining_s() >= delay_s + job.impulse_window_s) {
+          simulated_operator->command("hammer " + job.axis + " count=1");
+          hit_pending = true;
+          hit_requested_s = t_s;
+          ++hits_requested;
+        }
+      }
       if (end_at_s && t_s >= *end_at_s) break;
       if (t_s > max_s) {
         stop_reason = sweep ? "timed out waiting for the program to finish"
@@ -304,10 +463,12 @@ CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, s
       std::ostringstream status;
       if (sweep) {
         status << (program_started ? "running" : "waiting for cycle start");
+      } else if (traverse && !program_started) {
+        status << "waiting for cycle start";
       } else {
         status << "hits " << hits_seen << "/" << job.hits;
       }
-      progress.update(sweep && program_started ? t_s : (sweep ? 0.0 : t_s), status.str());
+      progress.update(programmed && !program_started ? 0.0 : t_s, status.str());
     }
   } catch (const Error& e) {
     // Keep what was recorded: the run is finished as incomplete, then the error goes on.
@@ -330,6 +491,22 @@ CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, s
       simulated_operator->command("stop");
     } catch (const Error&) {
     }
+  }
+  // The traverse runs on after the last hit: stop it (the program would end by itself later).
+  if (traverse && program_started) {
+    if (simulated_operator) {
+      try {
+        simulated_operator->command("stop");
+        log << "The simulated operator stopped " << program_path << "\n";
+      } catch (const Error&) {
+      }
+    } else {
+      log << "At the machine: stop " << program_path << " (NC stop) if it is still running.\n";
+    }
+  }
+  if (traverse && simulated_operator) {
+    log << "Asked for " << hits_requested << " hits; longest delay to the hit "
+        << longest_hit_delay_s << " s\n";
   }
   summary.samples = run.samples();
   summary.sample_rate_hz = rate_hz;

@@ -21,6 +21,8 @@ constexpr double kMinHitThreshold_N = 20.0;
 // Samples within this fraction of the peak that make a flat top (clipped at full scale).
 constexpr double kClipFraction = 0.999;
 constexpr std::size_t kClipSamples = 3;
+// Span before a hit over which its pre-hit velocity is averaged.
+constexpr double kPreHitSpan_s = 0.05;
 
 std::vector<HitSummary> find_hits(const std::vector<double>& force_N, double rate_hz) {
   std::vector<HitSummary> hits;
@@ -80,6 +82,19 @@ void analyse_recorded_run(const std::string& file, CaptureSummary& summary, cons
   summary.samples = run.samples;
   if (run.kind == capture::RunKind::kImpulse) {
     summary.hits = find_hits(run.dataset(capture::kHammerForce).values, run.sample_rate_hz);
+    if (run.has_dataset(capture::kVelocity)) {
+      const auto& velocity = run.dataset(capture::kVelocity).values;
+      const auto span = static_cast<std::size_t>(kPreHitSpan_s * run.sample_rate_hz);
+      for (auto& hit : summary.hits) {
+        const auto end =
+            std::min(velocity.size(), static_cast<std::size_t>(hit.t_s * run.sample_rate_hz));
+        const std::size_t begin = end > span ? end - span : 0;
+        if (end <= begin) continue;
+        double sum = 0.0;
+        for (std::size_t k = begin; k < end; ++k) sum += velocity[k];
+        hit.pre_hit_velocity_rad_per_s = sum / static_cast<double>(end - begin);
+      }
+    }
     return;
   }
   if (plan != nullptr) summarise_sweep(run, *plan, summary);
@@ -111,11 +126,28 @@ void CaptureSummary::print(std::ostream& out) const {
     for (const auto& h : hits) good += (!h.double_hit && !h.overload) ? 1 : 0;
     out << "  hits         " << hits.size() << " found, " << good
         << " clean (the identification decides which it uses)\n";
+    if (hits.empty() && traverse_feed_mm_per_min <= 0) {
+      // nothing to say about the motion of a run without hits
+    } else if (traverse_feed_mm_per_min > 0) {
+      out << "  traverse     F" << std::setprecision(0) << traverse_feed_mm_per_min
+          << " during the hits";
+      if (hits_off_plateau > 0) {
+        out << "; " << hits_off_plateau << " hits near a reversal or off the constant feed";
+      }
+      out << "\n";
+    } else {
+      out << "  traverse     none: hits at standstill (pre-sliding friction may carry part of "
+             "each blow, docs/frf.md)\n";
+    }
     for (std::size_t i = 0; i < hits.size(); ++i) {
       const auto& h = hits[i];
       out << "      " << std::setw(2) << i + 1 << "  t " << std::setw(7) << std::setprecision(3)
-          << h.t_s << " s  peak " << std::setw(7) << std::setprecision(0) << h.peak_force_N << " N"
-          << (h.double_hit ? "  double hit" : "") << (h.overload ? "  overload (clipped)" : "")
+          << h.t_s << " s  peak " << std::setw(7) << std::setprecision(0) << h.peak_force_N << " N";
+      if (h.pre_hit_velocity_rad_per_s) {
+        out << "  Ω " << std::setw(7) << std::setprecision(2) << *h.pre_hit_velocity_rad_per_s
+            << " rad/s";
+      }
+      out << (h.double_hit ? "  double hit" : "") << (h.overload ? "  overload (clipped)" : "")
           << "\n";
     }
   }

@@ -123,6 +123,72 @@ double std_over(const std::vector<double>& v, Interval iv) {
   return iv.size() > 1 ? std::sqrt(ss / static_cast<double>(iv.size() - 1)) : 0.0;
 }
 
+// The part of `iv` next to its end (from_end) or its start over which the axis moves steadily:
+// Ω, averaged over `smoothing` samples, within max(band_floor, 5 % of |Ω_ref|) of Ω_ref, its mean
+// over the first such average at that end, less `settle` samples where the unsteady part is cut
+// off (the structure rings after a start as after a hit). A drive's current over a start or a
+// reversal carries the acceleration torque, the step of the friction and that ringing, which are
+// no measurement noise.
+constexpr double kSteadyBandFraction = 0.05;
+
+Interval steady_part(const std::vector<double>& velocity, Interval iv, bool from_end,
+                     std::size_t smoothing, std::size_t settle, double band_floor) {
+  if (iv.size() < smoothing) return iv;
+  std::vector<double> prefix(iv.size() + 1, 0.0);
+  for (std::size_t i = 0; i < iv.size(); ++i) prefix[i + 1] = prefix[i] + velocity[iv.begin + i];
+  const auto mean_at = [&](std::size_t first) {  // mean of the `smoothing` samples from first
+    return (prefix[first + smoothing] - prefix[first]) / static_cast<double>(smoothing);
+  };
+  const std::size_t last_first = iv.size() - smoothing;
+  const double reference = mean_at(from_end ? last_first : 0);
+  const double band = std::max(band_floor, kSteadyBandFraction * std::abs(reference));
+  if (from_end) {
+    std::size_t begin = last_first;
+    while (begin > 0 && std::abs(mean_at(begin - 1) - reference) <= band) --begin;
+    if (begin > 0) begin = std::min(iv.size(), begin + smoothing + settle);
+    return {iv.begin + begin, iv.end};
+  }
+  std::size_t first = 0;
+  while (first < last_first && std::abs(mean_at(first + 1) - reference) <= band) ++first;
+  std::size_t end = first + smoothing;
+  if (first < last_first) end = end > smoothing + settle ? end - smoothing - settle : 0;
+  return {iv.begin, iv.begin + end};
+}
+
+// The motion rule (docs/frf.md, "Hits on a moving axis") over [begin, end): the first sample at
+// which Ω, averaged over `smoothing` samples ending there, has fallen below `fraction` of the
+// pre-hit speed |v0| in v0's direction, and the slowest such mean in that direction over the
+// whole span (negative: the axis reversed); nullopt if the speed held.
+struct SpeedLoss {
+  std::size_t first_sample = 0;
+  double slowest_rad_per_s = 0;  // signed, the smoothed velocity furthest against v0's direction
+};
+
+std::optional<SpeedLoss> first_speed_loss(const std::vector<double>& velocity, std::size_t begin,
+                                          std::size_t end, std::size_t smoothing, double v0,
+                                          double fraction) {
+  const double direction = v0 > 0.0 ? 1.0 : -1.0;
+  const double limit = fraction * std::abs(v0);
+  double sum = 0.0;
+  std::size_t count = 0;
+  std::optional<SpeedLoss> loss;
+  for (std::size_t i = begin; i < end; ++i) {
+    sum += velocity[i];
+    ++count;
+    if (count > smoothing) {
+      sum -= velocity[i - smoothing];
+      --count;
+    }
+    if (count < smoothing) continue;
+    const double mean = sum / static_cast<double>(count);
+    if (!loss && direction * mean < limit) loss = SpeedLoss{i, mean};
+    if (loss && direction * mean < direction * loss->slowest_rad_per_s) {
+      loss->slowest_rad_per_s = mean;
+    }
+  }
+  return loss;
+}
+
 }  // namespace
 
 const char* to_string(FrequencyLimit limit) noexcept {
@@ -152,6 +218,20 @@ void ImpulseRecord::validate() const {
                      where);
   }
   if (hammer_force_N.empty()) throw InputError("the record is empty", where);
+  if (!motor_velocity_rad_per_s.empty()) {
+    if (motor_velocity_rad_per_s.size() != hammer_force_N.size()) {
+      throw InputError("motor velocity (" + std::to_string(motor_velocity_rad_per_s.size()) +
+                           " samples) and hammer force (" + std::to_string(hammer_force_N.size()) +
+                           " samples) differ in length",
+                       where + ": motor_velocity_rad_per_s", "leave it empty when unknown");
+    }
+    for (std::size_t i = 0; i < motor_velocity_rad_per_s.size(); ++i) {
+      if (!std::isfinite(motor_velocity_rad_per_s[i])) {
+        throw InputError("motor velocity sample " + std::to_string(i) + " is not finite",
+                         where + ": motor_velocity_rad_per_s");
+      }
+    }
+  }
   if (!(screw_lead_mm > 0.0) || !std::isfinite(screw_lead_mm)) {
     throw InputError("screw lead must be positive", where + ": screw_lead_mm");
   }
@@ -179,25 +259,35 @@ HitAnalysis analyse_hits(const ImpulseRecord& record, const FrfOptions& options)
       samples_of(options.force_window_margin_s, fs) + samples_of(options.force_window_taper_s, fs);
   const auto& hits = scan.hits;
 
-  // Output noise record: before the first hit's pre-hit interval, else after the last hit.
+  // Output noise record: before the first hit's pre-hit interval, else after the last hit; with a
+  // velocity series only its part where the axis moves steadily.
+  const std::size_t smoothing =
+      std::max<std::size_t>(1, samples_of(options.motion_smoothing_s, fs));
+  const auto& velocity = record.motor_velocity_rad_per_s;
+  const auto steady = [&](Interval iv, bool from_end) {
+    return velocity.empty() ? iv
+                            : steady_part(velocity, iv, from_end, smoothing,
+                                          samples_of(options.noise_settle_s, fs),
+                                          options.moving_velocity_rad_per_s);
+  };
   Interval noise;
   bool noise_found = false;
   const std::size_t min_noise =
       std::max(kMinNoiseSamples, samples_of(options.min_noise_record_s, fs));
   if (hits.empty()) {
-    noise = {0, n};
-    noise_found = n >= min_noise;
+    noise = steady({0, n}, true);
+    noise_found = noise.size() >= min_noise;
   } else {
     const Interval first = pre_hit_interval(hits, 0, pre_mean, guard);
     const std::size_t end =
         std::min(first.begin, hits[0].pulse_begin > pre ? hits[0].pulse_begin - pre : 0);
-    noise = {0, end};
+    noise = steady({0, end}, true);
     if (noise.size() >= min_noise) {
       noise_found = true;
     } else {
       const std::size_t tail =
           std::min(n, hits.back().group_end + samples_of(options.max_window_length_s, fs));
-      noise = {tail, n};
+      noise = steady({tail, n}, false);
       noise_found = noise.size() >= min_noise;
     }
   }
@@ -317,6 +407,7 @@ HitAnalysis analyse_hits(const ImpulseRecord& record, const FrfOptions& options)
 
   // Decisions.
   const std::size_t win = a.window_samples;
+  std::size_t standstill_accepted = 0;
   for (std::size_t k = 0; k < hits.size(); ++k) {
     const ForceHit& h = hits[k];
     HitDecision d;
@@ -337,6 +428,12 @@ HitAnalysis analyse_hits(const ImpulseRecord& record, const FrfOptions& options)
     };
     const bool has_next = k + 1 < hits.size();
     const std::size_t s0 = h.pulse_begin >= pre ? h.pulse_begin - pre : 0;
+    if (!velocity.empty()) {
+      const Interval iv = pre_hit_interval(hits, k, pre_mean, guard);
+      const double v0 = iv.size() ? mean_over(velocity, iv.begin, iv.end) : velocity[s0];
+      d.pre_hit_velocity_rad_per_s = v0;
+      d.at_standstill = std::abs(v0) <= options.moving_velocity_rad_per_s;
+    }
     if (h.overload) {
       reject(
           HitRejection::kOverload,
@@ -384,15 +481,43 @@ HitAnalysis analyse_hits(const ImpulseRecord& record, const FrfOptions& options)
       const bool finite = std::all_of(y.begin() + static_cast<std::ptrdiff_t>(s0),
                                       y.begin() + static_cast<std::ptrdiff_t>(s0 + win),
                                       [](double v) { return std::isfinite(v); });
+      std::optional<SpeedLoss> loss;
+      if (finite && d.pre_hit_velocity_rad_per_s && !d.at_standstill) {
+        loss = first_speed_loss(velocity, h.pulse_begin, s0 + win, smoothing,
+                                *d.pre_hit_velocity_rad_per_s, options.min_speed_fraction);
+      }
       if (!finite) {
         reject(HitRejection::kResponseOutOfRange,
                "a motor torque sample in the window is not finite");
+      } else if (loss) {
+        const double v0 = *d.pre_hit_velocity_rad_per_s;
+        const double after_s = static_cast<double>(loss->first_sample - h.pulse_begin) / fs;
+        // Reversed: clearly moving the other way, beyond what noise at a stop shows.
+        const bool reversed = -loss->slowest_rad_per_s * v0 > options.min_speed_fraction * v0 * v0;
+        reject(HitRejection::kMotionReversal,
+               reversed ? format("pre-hit velocity %.2f rad/s, reversed to %.2f rad/s from %.3f s "
+                                 "after the hit",
+                                 v0, loss->slowest_rad_per_s, after_s)
+                        : format("pre-hit velocity %.2f rad/s, down to %.0f %% of it from %.3f s "
+                                 "after the hit",
+                                 v0, std::max(0.0, 100.0 * loss->slowest_rad_per_s / v0), after_s));
       } else {
         d.accepted = true;
         ++a.accepted;
+        if (d.at_standstill) {
+          d.detail = "axis at standstill";
+          ++standstill_accepted;
+        }
       }
     }
     a.hits.push_back(std::move(d));
+  }
+  if (standstill_accepted > 0) {
+    a.warnings.push_back(std::to_string(standstill_accepted) +
+                         (standstill_accepted == 1 ? " hit" : " hits") +
+                         " at standstill: pre-sliding friction may carry part of the blow and "
+                         "lower |G| below the modes; traverse the axis slowly during the hits "
+                         "(docs/frf.md)");
   }
   a.force_scan = scan;
   return a;
@@ -565,6 +690,29 @@ std::string FrfResult::brief_report() const {
   out << "hits: " << hits.size() << " found, " << accepted << " accepted\n";
   for (const auto& h : hits) out << "  " << h.describe() << "\n";
   char line[320];
+  std::size_t moving = 0, standing = 0;
+  double slowest = HUGE_VAL, fastest = 0.0;
+  for (const auto& h : hits) {
+    if (!h.accepted || !h.pre_hit_velocity_rad_per_s) continue;
+    if (h.at_standstill) {
+      ++standing;
+      continue;
+    }
+    ++moving;
+    slowest = std::min(slowest, std::abs(*h.pre_hit_velocity_rad_per_s));
+    fastest = std::max(fastest, std::abs(*h.pre_hit_velocity_rad_per_s));
+  }
+  if (moving > 0) {
+    std::snprintf(line, sizeof line,
+                  "axis motion: %zu accepted hits while moving (|Ω| %.2f … %.2f rad/s), %zu at "
+                  "standstill\n",
+                  moving, slowest, fastest, standing);
+    out << line;
+  } else if (standing > 0) {
+    std::snprintf(line, sizeof line, "axis motion: all %zu accepted hits at standstill\n",
+                  standing);
+    out << line;
+  }
   std::snprintf(line, sizeof line,
                 "window %.4f s (%s, %zu samples), FFT length %zu, Δf = %.4f Hz, range up to "
                 "%.1f Hz (%s)\n",
@@ -602,6 +750,9 @@ ImpulseRecord impulse_record(const capture::Run& run, const capture::AxisParamet
     record.start_time_s = run.dataset(capture::kTime).values.front();
   }
   record.hammer_force_N = force;
+  if (run.has_dataset(capture::kVelocity)) {
+    record.motor_velocity_rad_per_s = run.dataset(capture::kVelocity).values;
+  }
   record.motor_torque_Nm.resize(current.size());
   std::transform(current.begin(), current.end(), record.motor_torque_Nm.begin(),
                  [&axis](double i) { return axis.torque_constant_Nm_per_A * i; });  // T_m = K_t·i

@@ -49,6 +49,12 @@ void FrfOptions::validate() const {
     bad("max_frequency_hz", "must be positive when given");
   }
   if (!non_negative(min_noise_record_s)) bad("min_noise_record_s", "must be ≥ 0 s");
+  if (!positive(moving_velocity_rad_per_s)) bad("moving_velocity_rad_per_s", "must be positive");
+  if (!(min_speed_fraction >= 0.0 && min_speed_fraction < 1.0)) {
+    bad("min_speed_fraction", "must be within [0, 1)");
+  }
+  if (!non_negative(motion_smoothing_s)) bad("motion_smoothing_s", "must be ≥ 0 s");
+  if (!non_negative(noise_settle_s)) bad("noise_settle_s", "must be ≥ 0 s");
 }
 
 }  // namespace drivecal::frf

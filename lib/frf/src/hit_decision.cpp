@@ -24,6 +24,8 @@ std::string_view to_string(HitRejection reason) noexcept {
       return "overlaps the next hit";
     case HitRejection::kResponseOutOfRange:
       return "response not finite";
+    case HitRejection::kMotionReversal:
+      return "axis reversed or stopped during the hit";
   }
   return "unknown";
 }
@@ -32,7 +34,7 @@ std::string HitDecision::describe() const {
   char head[128];
   std::snprintf(head, sizeof head, "hit %zu at %.3f s, %.1f N: ", index, t_s, peak_N);
   std::string text = head;
-  if (accepted) return text + "accepted";
+  if (accepted) return text + "accepted" + (detail.empty() ? "" : " (" + detail + ")");
   text += "rejected: ";
   text += to_string(reason);
   if (!detail.empty()) text += " (" + detail + ")";

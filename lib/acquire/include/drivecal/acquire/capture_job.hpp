@@ -4,8 +4,13 @@
 //   sweep:   generate the sweep program, upload it, have it started (the simulated operator of a
 //            local virtual-tnc, or the person at the machine), record the scope until the program
 //            has finished, write the run and summarise the plateaus found by NC block.
-//   impulse: record while the hammer hits the table (the simulated operator swings it, or the
-//            person at the machine does when asked) until the requested hits are in.
+//   impulse: generate and upload a traverse program that moves the axis back and forth at a slow
+//            constant feed, have it started, and record while the hammer hits the moving table
+//            until the requested hits are in, then stop the program. The simulated operator of a
+//            local virtual-tnc is asked for one hit at a time, only on a constant-feed stretch
+//            with the analysis window's travel left before the next reversal; the person at a
+//            real machine is told to hit away from the reversals (docs/capture-format.md,
+//            "Impulse runs"). With traverse_feed_mm_per_min = 0 the axis stands still.
 //
 // Ctrl-C (SIGINT/SIGTERM) ends recording early and keeps everything recorded as a valid run
 // marked incomplete; a killed process leaves a file readable by HDF5 tools, missing at most the
@@ -53,7 +58,7 @@ struct CaptureJob {
   // sweep
   int speeds = 8;          // plateau speeds per direction
   double plateau_s = 0.6;  // minimum plateau duration
-  // Axis limits for the sweep program; unset: the control's machine parameters
+  // Axis limits for the sweep and traverse programs; unset: the control's machine parameters
   // (docs/lsv2.md, "Machine parameters"), else an error asking for them.
   std::optional<double> travel_min_mm;
   std::optional<double> travel_max_mm;
@@ -61,8 +66,14 @@ struct CaptureJob {
   std::optional<double> acceleration_mm_per_s2;
   std::optional<double> max_feed_mm_per_min;  // highest programmable feed (top plateau)
   // impulse
-  int hits = 5;
-  double hit_interval_s = 2.0;  // the simulated operator's rhythm
+  int hits = 5;                 // hits wanted (on a traverse: on constant feed, see below)
+  double hit_interval_s = 2.0;  // the simulated operator's rhythm (least time between hits)
+  // Feed of the traverse during the hits (docs/frf.md, "Hits on a moving axis"); 0: the axis
+  // stands still in position control, where pre-sliding friction carries part of each blow.
+  double traverse_feed_mm_per_min = 1000.0;
+  // Time at constant feed a hit needs after it before the next reversal: the FRF's analysis
+  // window with margin.
+  double impulse_window_s = 1.2;
   double impulse_tail_s = 1.5;  // recorded after the last hit
   double max_duration_s = 0.0;  // 0: from the job (program duration or hits) with margin
 
@@ -81,6 +92,8 @@ struct PlateauSummary {
 struct HitSummary {
   double t_s = 0;
   double peak_force_N = 0;
+  // Mean motor velocity over the 50 ms before the hit (from the run's velocity).
+  std::optional<double> pre_hit_velocity_rad_per_s;
   bool double_hit = false;  // a second pulse within the record window
   bool overload = false;    // several samples at the sensor's full scale
 };
@@ -101,6 +114,10 @@ struct CaptureSummary {
   std::size_t ramps = 0;                 // sweep: acceleration segments seen
   double presliding_amplitude_um = 0;    // sweep
   std::vector<HitSummary> hits;          // impulse
+  double traverse_feed_mm_per_min = 0;   // impulse: the traverse feed, 0 at standstill
+  // impulse on a traverse: hits seen near a reversal or off the constant feed, not counted
+  // toward the hits wanted (the FRF estimation rejects them if their window holds a reversal).
+  std::size_t hits_off_plateau = 0;
 
   void print(std::ostream& out) const;
 };

@@ -27,8 +27,11 @@ struct ImpulseRecord {
   double start_time_s = 0;              // time of sample 0 (hit times are reported on this clock)
   std::vector<double> hammer_force_N;   // contract sign: positive pushes the table toward −
   std::vector<double> motor_torque_Nm;  // T_m = K_t·i, same length
-  double screw_lead_mm = 0;             // l, > 0
-  double efficiency = 0;                // η, 0 < η ≤ 1
+  // Motor shaft velocity Ω, same length; empty: unknown (the motion rule of docs/frf.md, "Hits on
+  // a moving axis", is then not applied).
+  std::vector<double> motor_velocity_rad_per_s;
+  double screw_lead_mm = 0;  // l, > 0
+  double efficiency = 0;     // η, 0 < η ≤ 1
 
   // Throws InputError naming `source` and the field.
   void validate() const;
@@ -99,9 +102,9 @@ HitAnalysis analyse_hits(const ImpulseRecord& record, const FrfOptions& options 
 // none is accepted (the message lists each hit's reason), or for invalid options or records.
 FrfResult estimate_frf(const ImpulseRecord& record, const FrfOptions& options = {});
 
-// The record of an impulse run: T_m = K_t·current, F = hammer_force, the time base from the
-// run's sample rate and the first `time` value. Throws InputError naming the run if it is not an
-// impulse run or lacks a dataset, or if the datasheet is invalid.
+// The record of an impulse run: T_m = K_t·current, F = hammer_force, Ω = velocity where the run
+// has it, the time base from the run's sample rate and the first `time` value. Throws InputError
+// naming the run if it is not an impulse run or lacks a dataset, or if the datasheet is invalid.
 ImpulseRecord impulse_record(const capture::Run& run, const capture::AxisParameters& axis);
 
 // estimate_frf(impulse_record(run, axis), options).

@@ -45,9 +45,22 @@ struct FrfOptions {
   double max_frequency_fraction = 0.4;
   std::optional<double> max_frequency_hz;
 
+  // Motion during the hits (docs/frf.md, "Hits on a moving axis"), when the record has a motor
+  // velocity series. The axis was moving before a hit when |mean velocity| over the pre-hit span
+  // exceeds moving_velocity_rad_per_s; such a hit is rejected (kMotionReversal) if within the
+  // analysis window the velocity, smoothed over motion_smoothing_s, reverses or falls below
+  // min_speed_fraction of the pre-hit speed. A hit at standstill is accepted with a warning.
+  double moving_velocity_rad_per_s = 0.5;
+  double min_speed_fraction = 0.2;
+  double motion_smoothing_s = 0.001;
+
   // Output noise: the record before the first hit's pre-hit mean interval must be at least this
   // long to measure it (else the record after the last window is tried), s.
   double min_noise_record_s = 0.05;
+  // With a motor velocity series the noise record is only the part where the axis moves steadily,
+  // less this settling time after a start or a reversal (the structure rings after a start as
+  // after a hit: 0.25 s are three decay time constants of a 40 Hz mode with ζ = 0.05), s.
+  double noise_settle_s = 0.25;
 
   // Throws InputError naming the violated field ("FrfOptions.pretrigger_s").
   void validate() const;

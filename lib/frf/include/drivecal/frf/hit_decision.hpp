@@ -3,6 +3,7 @@
 // "Hit rejection"), so that a wizard can say "hit 3 rejected: double hit".
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -19,11 +20,13 @@ enum class HitRejection {
   kRecordTooShort,      // the record ends before the analysis window does
   kOverlapsNextHit,     // the next hit starts inside this hit's analysis window
   kResponseOutOfRange,  // the response holds a non-finite sample inside the window
+  kMotionReversal,      // the axis moved before the hit and reversed or (nearly) stopped within
+                        // the window: the friction changed from sliding to sticking mid-response
 };
 
 // "accepted", "overload", "double hit", "too weak", "pre-trigger too short",
 // "too close after the previous hit", "record too short after the hit", "overlaps the next hit",
-// "response not finite".
+// "response not finite", "axis reversed or stopped during the hit".
 std::string_view to_string(HitRejection reason) noexcept;
 
 struct HitDecision {
@@ -44,7 +47,15 @@ struct HitDecision {
   std::size_t flat_samples = 0;    // samples at the pulse's extreme value (overload test)
   double force_snr = 0;            // |peak| / force noise σ (infinite when noise-free)
 
-  // "hit 3 at 12.503 s, 412.0 N: rejected: double hit (second pulse 4.1 ms later, 31 %)".
+  // Motion of the axis (only when the record has a motor velocity series): the mean velocity
+  // over the pre-hit span, and whether the axis stood still then (|mean| at most
+  // FrfOptions::moving_velocity_rad_per_s; such a hit is accepted with detail "axis at
+  // standstill", and FrfResult::warnings says what that costs).
+  std::optional<double> pre_hit_velocity_rad_per_s;
+  bool at_standstill = false;
+
+  // "hit 3 at 12.503 s, 412.0 N: rejected: double hit (second pulse 4.1 ms later, 31 %)";
+  // "hit 1 at 2.000 s, 1480.2 N: accepted (axis at standstill)".
   std::string describe() const;
 };
 

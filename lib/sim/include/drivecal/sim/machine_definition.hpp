@@ -168,8 +168,9 @@ struct HammerDefinition {
   std::string tip = "hard_plastic";  // the tip mounted
   double reference_force_N = 500.0;  // force at which each tip's pulse_width_s holds
   double direction = 1.0;            // +1: hits push the table toward negative (positive T_c)
-  // The operator's swing.
-  double peak_force_N = 400.0;       // median strength
+  // The operator's swing: a machine-tool modal hammer (PCB 086D05 class) hits with 1-5 kN; a
+  // weaker blow leaves the response above a few hundred Hz in the current noise.
+  double peak_force_N = 1500.0;      // median strength
   double peak_force_spread = 0.25;   // log-normal spread (standard deviation of ln F)
   double pulse_width_spread = 0.05;  // log-normal spread of the contact time
   double double_hit_probability = 0.05;
@@ -181,7 +182,7 @@ struct HammerDefinition {
   double overload_factor_min = 1.3;  // an overload hit peaks at this many full scales
   double overload_factor_max = 2.2;
   // The force sensor and its conditioning.
-  double sensor_full_scale_N = 2200.0;  // clipped here (ADC range of the analog input)
+  double sensor_full_scale_N = 10000.0;  // clipped here (ADC range of the analog input)
   double sensor_noise_std_N = 0.5;
 
   const HammerTipDefinition* find_tip(const std::string& name) const;

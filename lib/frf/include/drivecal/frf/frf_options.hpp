@@ -26,7 +26,7 @@ struct FrfOptions {
   std::optional<double> window_length_s;
   double decay_time_constants = 6.0;  // method-notes §4: truncation error < 0.5 %
   double min_window_length_s = 0.2;
-  double max_window_length_s = 2.0;
+  double max_window_length_s = 1.0;  // docs/frf.md: why not longer
   // FFT length (zero padding after the window). None: the next power of two ≥ window samples;
   // the line spacing is then Δf = fs / fft_length.
   std::optional<std::size_t> fft_length;

@@ -196,35 +196,33 @@ class RefitCommandTest : public ::testing::Test {
     std::filesystem::create_directories(directory_);
   }
   void TearDown() override { std::filesystem::remove_all(directory_); }
+  // Writes a capture of the independent plant's X axis and names it and the profile to write.
+  RefitCommand x_capture_command() const {
+    RefitCommand command;
+    command.capture_file = (directory_ / "cap.h5").string();
+    command.profile_file = (directory_ / "profile.json").string();
+    testing::write_capture_file(
+        testing::make_capture({{"X", testing::make_independent_runs(IndependentPlant{}, "X")}}),
+        command.capture_file);
+    return command;
+  }
   std::filesystem::path directory_;
 };
 
 TEST_F(RefitCommandTest, WritesAProfileTheSharedReaderAcceptsWithTheFileHash) {
-  const auto capture_path = (directory_ / "cap.h5").string();
-  testing::write_capture_file(
-      testing::make_capture({{"X", testing::make_independent_runs(IndependentPlant{}, "X")}}),
-      capture_path);
-  RefitCommand command;
-  command.capture_file = capture_path;
-  command.profile_file = (directory_ / "profile.json").string();
+  const RefitCommand command = x_capture_command();
   std::ostringstream out, err;
   EXPECT_EQ(run_refit_command(command, out, err), 0) << err.str();
   EXPECT_TRUE(err.str().empty()) << err.str();
   const auto p = profile::read_profile_file(command.profile_file);
   EXPECT_EQ(p.axes.count("X"), 1u);
-  EXPECT_EQ(p.provenance.at("capture_sha256"), sha256_file(capture_path));
+  EXPECT_EQ(p.provenance.at("capture_sha256"), sha256_file(command.capture_file));
   EXPECT_EQ(p.provenance.at("tool"), "drivecal refit");
   EXPECT_NE(out.str().find("profile written"), std::string::npos);
 }
 
 TEST_F(RefitCommandTest, WritesTheReportPlotsOfEveryAxisAndTheirIndex) {
-  const auto capture_path = (directory_ / "cap.h5").string();
-  testing::write_capture_file(
-      testing::make_capture({{"X", testing::make_independent_runs(IndependentPlant{}, "X")}}),
-      capture_path);
-  RefitCommand command;
-  command.capture_file = capture_path;
-  command.profile_file = (directory_ / "profile.json").string();
+  RefitCommand command = x_capture_command();
   command.report_directory = (directory_ / "report").string();
   std::ostringstream out, err;
   EXPECT_EQ(run_refit_command(command, out, err), 0) << err.str();

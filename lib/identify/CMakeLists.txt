@@ -5,6 +5,7 @@ drivecal_module(identify
   SOURCES
     src/covariance_support.cpp
     src/inertia_fit.cpp
+    src/level_crossing.cpp
     src/presliding_fit.cpp
     src/savitzky_golay.cpp
     src/segmentation.cpp

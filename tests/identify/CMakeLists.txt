@@ -3,6 +3,7 @@
 drivecal_test(identify_test
   SOURCES
     savitzky_golay_test.cpp
+    level_crossing_test.cpp
     segmentation_test.cpp
     static_friction_fit_test.cpp
     presliding_fit_test.cpp

@@ -16,8 +16,10 @@ constexpr double kLead_mm = 10.0;
 const physics::LuGreParameters kTruth{0.6, 0.8, 1.5, 0.002, 5000.0, 3.0};
 
 // A rigid body moved by small strokes around standstill; the torque is the LuGre friction of the
-// exact per-step update (the identification's own model) plus white noise.
-SweepSignals model_consistent_signals(double noise_Nm, std::uint64_t seed) {
+// exact per-step update (the identification's own model) plus white noise. The position is
+// recorded in counts of `resolution_mm` (0: exact), and the strokes run at `stroke_speed` rad/s.
+SweepSignals model_consistent_signals(double noise_Nm, std::uint64_t seed,
+                                      double resolution_mm = 0.0, double stroke_speed = 0.02) {
   const double fs = 1000.0, h = 1.0 / fs;
   std::vector<double> v;  // velocity per sample step
   const auto dwell = [&](double s) { v.insert(v.end(), static_cast<std::size_t>(s * fs), 0.0); };
@@ -44,12 +46,12 @@ SweepSignals model_consistent_signals(double noise_Nm, std::uint64_t seed) {
   };
   dwell(0.3);
   for (double a : {1e-4, 4e-4, 2e-3}) {
-    stroke(a, 0.02);
+    stroke(a, stroke_speed);
     for (int c = 0; c < 3; ++c) {
-      stroke(-2 * a, 0.02);
-      stroke(2 * a, 0.02);
+      stroke(-2 * a, stroke_speed);
+      stroke(2 * a, stroke_speed);
     }
-    stroke(-a, 0.02);
+    stroke(-a, stroke_speed);
     dwell(0.1);
   }
   SweepSignals s;
@@ -66,7 +68,9 @@ SweepSignals model_consistent_signals(double noise_Nm, std::uint64_t seed) {
     // Sample k holds the mean torque over step k and the angle at its middle.
     s.torque_Nm.push_back(step.mean_friction_Nm + gauss(rng));
     s.current_A.push_back(s.torque_Nm.back());
-    s.position_mm.push_back((theta + 0.5 * v[k] * h) * kLead_mm / (2.0 * std::numbers::pi));
+    const double x_mm = (theta + 0.5 * v[k] * h) * kLead_mm / (2.0 * std::numbers::pi);
+    s.position_mm.push_back(resolution_mm > 0.0 ? std::round(x_mm / resolution_mm) * resolution_mm
+                                                : x_mm);
     s.velocity_rad_per_s.push_back(v[k]);
     theta += v[k] * h;
     z = step.z_next;
@@ -109,6 +113,27 @@ TEST(PreslidingFit, RecoversSigma0AndSigma1FromModelConsistentReversals) {
   EXPECT_LT(f.rms_residual_Nm, 0.02);
   EXPECT_FALSE(f.series.empty());
   EXPECT_GT(f.strokes, 20);
+}
+
+TEST(PreslidingFit, ReportsSigma1HonestlyFromAPositionQuantisedToAFifthOfTheBristleDeflection) {
+  // Creep strokes at 0.004 rad/s recorded in counts of 0.05 µm (3.1e-5 rad; the bristles deflect
+  // g/σ0 = 1.6e-4 rad): a count every 8 samples. Smoothing the staircase attenuates σ1 (errors
+  // in its regressor, the bristle rate); the level-crossing reconstruction does not.
+  const SweepSignals s = model_consistent_signals(0.003, 11, 5e-5, 0.004);
+  const SweepSegmentation seg = segment_sweep(s);
+  ASSERT_EQ(seg.presliding.size(), 1u) << seg.report();
+  const PreslidingFit f = fit_presliding(s, seg, exact_map(), std::nullopt);
+  ASSERT_TRUE(f.identified) << f.reason;
+  EXPECT_TRUE(f.angle_from_level_crossings) << f.report();
+  EXPECT_GT(f.repeated_angle_fraction, 0.5);
+  EXPECT_LT(f.alternative_angle_weight, 0.01) << f.report();
+  EXPECT_NEAR(f.sigma0_Nm_per_rad.value, 5000.0, 0.1 * 5000.0) << f.report();
+  EXPECT_LT(std::abs(f.sigma0_Nm_per_rad.value - 5000.0), 2.0 * f.sigma0_Nm_per_rad.std)
+      << f.report();
+  const double s1 = f.sigma1_Nms_per_rad.value;
+  EXPECT_TRUE(std::abs(s1 - 3.0) < 0.5 * 3.0 ||
+              std::abs(s1 - 3.0) <= 2.0 * f.sigma1_Nms_per_rad.std)
+      << f.report();
 }
 
 TEST(PreslidingFit, SaysWhyWithoutAPreslidingSegment) {

@@ -9,6 +9,14 @@
 #include "drivecal/sim/machine.hpp"
 
 namespace drivecal::identify::testing {
+namespace {
+
+// Rounds to integers of `resolution` (0: unchanged), as a scope records its channels.
+double quantise(double value, double resolution) {
+  return resolution > 0.0 ? std::round(value / resolution) * resolution : value;
+}
+
+}  // namespace
 
 SimSweep simulate_sweep(const sim::MachineDefinition& machine, SimSweepOptions options) {
   sim::Machine m(machine);
@@ -61,10 +69,11 @@ SimSweep simulate_sweep(const sim::MachineDefinition& machine, SimSweepOptions o
     const sim::Signals& s = m.signals();
     const sim::AxisSignals& a = s.axes[static_cast<std::size_t>(options.axis)];
     time.values.push_back(s.t_s - t0);
-    current.values.push_back(a.actual_current_A);
-    velocity.values.push_back(a.motor_velocity_rad_per_s);
-    position.values.push_back(a.position_mm);
-    nominal.values.push_back(a.nominal_current_A);
+    current.values.push_back(quantise(a.actual_current_A, options.current_resolution_A));
+    velocity.values.push_back(
+        quantise(a.motor_velocity_rad_per_s, options.velocity_resolution_rad_per_s));
+    position.values.push_back(quantise(a.position_mm, options.position_resolution_mm));
+    nominal.values.push_back(quantise(a.nominal_current_A, options.current_resolution_A));
     block.values.push_back(static_cast<double>(s.block_number));
   }
   if (m.signals().program_state != sim::ProgramState::kFinished) {

@@ -4,6 +4,7 @@
 // (the datasets a sweep run of the contract holds, plus nominal_current and block_number).
 
 #include <cstddef>
+#include <numbers>
 
 #include "drivecal/acquire/sweep_program.hpp"
 #include "drivecal/capture/axis_parameters.hpp"
@@ -18,7 +19,24 @@ struct SimSweepOptions {
   acquire::SweepProgramOptions program;  // axis, travel, lead, speeds, acceleration: set by
                                          // simulate_sweep from the machine unless overridden
   bool use_machine_limits = true;  // take travel, lead, feed and acceleration from the machine
+  // Resolution of the recorded channels; 0 records the drive's values in double precision.
+  // virtual-tnc's scope (lib/tncserver, scope_channels.cpp) records integers of 0.1 µm, 0.1 mA
+  // and 0.001 rev/min: kVirtualTncScope below.
+  double position_resolution_mm = 0.0;
+  double current_resolution_A = 0.0;
+  double velocity_resolution_rad_per_s = 0.0;
 };
+
+// virtual-tnc's scope resolution (position 1e-4 mm, current 1e-4 A, speed 1e-3 rev/min).
+struct ScopeResolution {
+  double position_mm, current_A, velocity_rad_per_s;
+};
+inline constexpr ScopeResolution kVirtualTncScope{1e-4, 1e-4, 1e-3 * 2.0 * std::numbers::pi / 60.0};
+inline void use_scope_resolution(SimSweepOptions& o, const ScopeResolution& r = kVirtualTncScope) {
+  o.position_resolution_mm = r.position_mm;
+  o.current_resolution_A = r.current_A;
+  o.velocity_resolution_rad_per_s = r.velocity_rad_per_s;
+}
 
 struct SimSweep {
   capture::Run run;

@@ -84,6 +84,34 @@ TEST(SimSweepIdentification, MeetsTheTargetsOnAShortenedSweepSampledAt10kHz) {
   expect_within_targets(id, machine.axes[0]);
 }
 
+// virtual-tnc's scope records the position in integers of 0.1 µm (6.3e-5 rad at l = 10 mm),
+// while the bristles deflect g/σ0 = 1.6e-4 rad: the pre-sliding creep (a count per ~20 ms) is a
+// staircase. Before the level-crossing reconstruction, the fit of the smoothed staircase gave
+// σ1 0.69 ± 0.32 at 1.67 kHz and 0.55 ± 0.17 at 10 kHz (truth 3), the failure seen on real
+// virtual-tnc captures (σ1 0.89 ± 0.30 and 0.43 ± 0.26).
+SweepIdentification identify_scope_record(double sample_rate_hz) {
+  const sim::MachineDefinition machine = sim::default_machine();
+  testing::SimSweepOptions o;
+  o.sample_rate_hz = sample_rate_hz;
+  o.program.speed_count = 8;
+  testing::use_scope_resolution(o);
+  const testing::SimSweep sweep = testing::simulate_sweep(machine, o);
+  return identify_sweep(sweep.run, sweep.datasheet);
+}
+
+TEST(SimSweepIdentification, MeetsTheTargetsOnAScopeRecordAt1667HzWithThePositionInTenthMicrons) {
+  const sim::MachineDefinition machine = sim::default_machine();
+  const SweepIdentification id = identify_scope_record(machine.step_rate_hz / 12.0);  // 600 µs
+  EXPECT_TRUE(id.presliding.angle_from_level_crossings) << id.presliding.report();
+  expect_within_targets(id, machine.axes[0]);
+}
+
+TEST(SimSweepIdentification, MeetsTheTargetsOnAScopeRecordAt10kHzWithThePositionInTenthMicrons) {
+  const SweepIdentification id = identify_scope_record(10000.0);
+  EXPECT_TRUE(id.presliding.angle_from_level_crossings) << id.presliding.report();
+  expect_within_targets(id, sim::default_machine().axes[0]);
+}
+
 TEST(SimSweepIdentification, DitherModelFindsTheSeriesStiffnessOfBristlesAndCoupling) {
   // The sim's loop noise dithers the screw below the encoder resolution; with the dither fitted
   // the bristle stiffness comes out as its series connection with the coupling.

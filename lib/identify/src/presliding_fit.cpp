@@ -7,9 +7,11 @@
 #include <cstdio>
 #include <nlopt.hpp>
 #include <optional>
+#include <utility>
 
 #include "covariance_support.hpp"
 #include "drivecal/core/error.hpp"
+#include "drivecal/identify/level_crossing.hpp"
 #include "drivecal/identify/savitzky_golay.hpp"
 #include "drivecal/physics/lugre.hpp"
 #include "statistics.hpp"
@@ -28,6 +30,17 @@ constexpr double kRecommendedRateHz = 1000.0;
 constexpr double kDitherSearchRange = 1e-4;
 // Strokes with fewer fit steps are left out (their F0 would absorb them).
 constexpr std::size_t kMinStrokeSteps = 4;
+// An angle record whose consecutive samples within the strokes repeat this often is quantised
+// (a staircase at creep speed) and is reconstructed from its level crossings.
+constexpr double kQuantisedRepeatFraction = 0.1;
+// Resolution check: the record is re-quantised with this offset (in counts), so that the counts'
+// boundaries do not coincide with the reconstruction's anchors.
+constexpr double kResolutionCheckOffset = 0.37;
+// The bristle damping the resolution check generates at least: σ1 = sqrt(σ0·J_e), a damping
+// ratio of 1/2 of the bristle oscillator (or σ0 × 1 ms without J_e).
+constexpr double kReferenceBristleTime_s = 1e-3;
+// Below this gain σ1*/σ1 the check counts σ1 as unresolved (the gain is clamped to [a, 1/a]).
+constexpr double kMinAttenuation = 0.1;
 
 std::string format(const char* fmt, double a, double b = 0.0) {
   char buffer[256];
@@ -178,6 +191,8 @@ struct Solution {
   bool usable = false;
   std::string message;
   std::optional<Eigen::MatrixXd> covariance;  // of (σ0, σ1), unscaled
+  // Of (σ0, σ1), cluster-robust with the strokes as clusters (absolute, needs no scaling).
+  std::optional<Eigen::MatrixXd> cluster_covariance;
 };
 
 Solution solve(const std::vector<SegmentData>& strokes,
@@ -186,11 +201,13 @@ Solution solve(const std::vector<SegmentData>& strokes,
                int max_iterations, bool with_covariance) {
   Solution x = std::move(start);
   ceres::Problem problem;
+  std::vector<std::vector<ceres::ResidualBlockId>> clusters;
   for (std::size_t j = 0; j < strokes.size(); ++j) {
-    problem.AddResidualBlock(
+    clusters.push_back({});
+    clusters.back().push_back(problem.AddResidualBlock(
         new ceres::AutoDiffCostFunction<PreslidingResidual, ceres::DYNAMIC, 1, 1, 1, 1>(
             new PreslidingResidual{&strokes[j], map}, static_cast<int>(strokes[j].v.size())),
-        nullptr, &x.sigma0, &x.sigma1, &x.dither, &x.f0[j]);
+        nullptr, &x.sigma0, &x.sigma1, &x.dither, &x.f0[j]));
     problem.SetParameterLowerBound(&x.f0[j], 0, -f0_bound);
     problem.SetParameterUpperBound(&x.f0[j], 0, f0_bound);
   }
@@ -217,6 +234,10 @@ Solution solve(const std::vector<SegmentData>& strokes,
     // A dither at its bound (0: none seen) has a degenerate column: hold it.
     if (x.dither <= 0.0) problem.SetParameterBlockConstant(&x.dither);
     x.covariance = detail::covariance(problem, {&x.sigma0, &x.sigma1});
+    std::vector<double*> blocks = {&x.sigma0, &x.sigma1};
+    if (!problem.IsParameterBlockConstant(&x.dither)) blocks.push_back(&x.dither);
+    for (double& f0 : x.f0) blocks.push_back(&f0);
+    x.cluster_covariance = detail::cluster_robust_covariance(problem, blocks, clusters, 2);
   }
   return x;
 }
@@ -250,8 +271,23 @@ std::string PreslidingFit::report() const {
   r += format("%.0f strokes, ", strokes);
   r += format("%.0f steps at %.4g Hz, ", steps, fit_rate_hz);
   r += format("RMS %.3g N·m, τ %.3g steps; ", rms_residual_Nm, autocorrelation_samples);
-  r += format("σ0 ± %.2g statistical, ± %.2g method; ", sigma0_statistical_std, sigma0_method_std);
-  r += format("σ1 ± %.2g statistical, ± %.2g method; ", sigma1_statistical_std, sigma1_method_std);
+  r += format("σ0 ± %.2g statistical (scaled %.2g, ", sigma0_statistical_std, sigma0_scaled_std);
+  r += format("between strokes %.2g), ± %.2g method; ", sigma0_stroke_std, sigma0_method_std);
+  r += format("σ1 ± %.2g statistical (scaled %.2g, ", sigma1_statistical_std, sigma1_scaled_std);
+  r += format("between strokes %.2g), ± %.2g method; ", sigma1_stroke_std, sigma1_method_std);
+  if (alternative_angle_weight > 0.0 || repeated_angle_fraction >= kQuantisedRepeatFraction) {
+    r += angle_from_level_crossings ? "angle from level crossings" : "angle as recorded";
+    r += format(" (%.0f %% repeated samples; the other: σ0 %.5g, ", 100.0 * repeated_angle_fraction,
+                alternative_sigma0_Nm_per_rad);
+    r += format("σ1 %.4g, ", alternative_sigma1_Nms_per_rad);
+    r += format("RMS %.3g N·m, weight %.2g); ", alternative_rms_residual_Nm,
+                alternative_angle_weight);
+  }
+  if (resolution_sigma1_generated > 0.0) {
+    r += format("resolution check: σ1 %.3g seen of %.3g", resolution_sigma1_seen,
+                resolution_sigma1_generated);
+    r += format(" (attenuation %.2f), σ0 ± %.2g; ", sigma1_attenuation, sigma0_resolution_std);
+  }
   if (dither_velocity_rad_per_s > 0.0)
     r += format("dither %.3g rad/s; ", dither_velocity_rad_per_s);
   r += format("ζ %.3g (passivity limit %.3g)\n", damping_ratio, passivity_damping_limit);
@@ -259,61 +295,35 @@ std::string PreslidingFit::report() const {
   return r;
 }
 
-PreslidingFit fit_presliding(const SweepSignals& s, const SweepSegmentation& seg,
-                             const StaticFrictionFit& friction, std::optional<double> inertia_kgm2,
-                             const PreslidingOptions& o) {
-  o.validate();
-  PreslidingFit f;
-  if (seg.presliding.empty()) {
-    f.reason = "the run has no pre-sliding segment (small reversals around standstill)";
-    return f;
-  }
-  if (!friction.any_identified()) {
-    f.reason = "no static friction map (the bristle model needs g(v))";
-    return f;
-  }
-  if (!seg.angle_from_position) {
-    f.reason =
-        "the run has no position dataset: the integral of the recorded velocity is not "
-        "precise enough for bristle deflections of micro-radians";
-    return f;
-  }
-  if (seg.angle_rad.size() != s.size()) {
-    f.reason = "segmentation does not belong to these signals";
-    return f;
-  }
-  if (!friction.positive.identified || !friction.negative.identified) {
-    f.warnings.push_back("static map of one direction only: the other direction is assumed equal");
-  }
-  double inertia = 0.0;
-  if (inertia_kgm2 && *inertia_kgm2 > 0.0) {
-    inertia = *inertia_kgm2;
-  } else {
-    f.warnings.push_back("no inertia: the J_e·dΩ/dt term is left out");
-  }
-  const physics::DirectionalLuGreParameters map = friction.lugre(1.0, 0.0);
+namespace {
+
+// What the fit of one angle reconstruction gives (the fields of PreslidingFit it fills, plus the
+// sum of squares and the solution for the comparison of reconstructions).
+struct AngleFit {
+  bool ok = false;
+  PreslidingFit fit;
+  double sum_of_squares = 0.0;
+  // Σ_j n_j·ln(S_j/n_j) over the strokes (S_j the stroke's sum of squares, n_j its steps): −2×
+  // the log-likelihood, up to a constant, with a residual variance of its own per stroke.
+  double stroke_log_variance = 0.0;
+  std::size_t steps = 0;
+  Solution solution;
+  std::vector<std::vector<double>> residuals;  // per stroke and step
+};
+
+// Eq. P1 fitted on the strokes cut from `angle` (already smoothed): global start, Ceres, the
+// statistical std (scaled covariance and between strokes) and the half-rate method part.
+AngleFit fit_angle(const SweepSignals& s, const SweepSegmentation& seg,
+                   const std::vector<double>& angle, const physics::DirectionalLuGreParameters& map,
+                   double inertia, std::size_t D, const PreslidingOptions& o) {
+  AngleFit out;
+  PreslidingFit& f = out.fit;
   const double g_max = std::max(map.positive.static_Nm, map.negative.static_Nm);
   const double f0_bound = kInitialFrictionBound * g_max;
-
-  // Smoothing (zero phase) of the angle against its quantisation, then fit steps of D samples.
-  // The torque stays raw: its noise is white and the model is nonlinear, so smoothing it would
-  // not commute with the model.
-  const int m = SavitzkyGolay::half_width_for(o.smoothing_window_s, s.sample_rate_hz, 2);
-  const std::vector<double> angle = SavitzkyGolay(m, 2, 0).apply(seg.angle_rad, 0, s.step_s());
-  const auto D =
-      static_cast<std::size_t>(std::max(1.0, std::floor(s.sample_rate_hz / o.max_fit_rate_hz)));
-  f.fit_rate_hz = s.sample_rate_hz / static_cast<double>(D);
-  if (s.sample_rate_hz < kRecommendedRateHz) {
-    f.warnings.push_back(
-        format("sampled at %.4g Hz: below %.4g Hz the bristle transitions are "
-               "barely resolved and σ0, σ1 may be biased beyond their std",
-               s.sample_rate_hz, kRecommendedRateHz));
-  }
   const std::vector<SegmentData> strokes = cut_strokes(s, seg, angle, inertia, D);
-  f.segments = static_cast<int>(seg.presliding.size());
   if (strokes.empty()) {
     f.reason = "pre-sliding strokes too short to fit";
-    return f;
+    return out;
   }
   double largest_stroke = 0.0, v_peak = 0.0;
   for (const PreslidingSegment& p : seg.presliding)
@@ -383,7 +393,7 @@ PreslidingFit fit_presliding(const SweepSignals& s, const SweepSegmentation& seg
                             f0_bound, o.max_iterations, true);
   if (!x1.usable) {
     f.reason = "refinement failed: " + x1.message;
-    return f;
+    return out;
   }
 
   // Residuals, variance, autocorrelation; the covariance is scaled by both.
@@ -396,12 +406,16 @@ PreslidingFit fit_presliding(const SweepSignals& s, const SweepSegmentation& seg
     const SegmentData& d = strokes[j];
     model.resize(d.v.size());
     simulate_stroke(d, map, x1.sigma0, x1.sigma1, x1.dither, x1.f0[j], model.data());
+    double stroke_ss = 0.0;
     for (std::size_t k = 0; k < d.v.size(); ++k) {
       const double r = d.y[k] - model[k];
       residuals[j].push_back(r);
       series.push_back({d.t[k], d.angle[k], d.y[k], model[k]});
-      ss += r * r;
+      stroke_ss += r * r;
     }
+    ss += stroke_ss;
+    const auto n_j = static_cast<double>(d.v.size());
+    out.stroke_log_variance += n_j * std::log(std::max(stroke_ss, 1e-300) / n_j);
     total += d.v.size();
     longest = std::max(longest, d.v.size());
   }
@@ -410,8 +424,13 @@ PreslidingFit fit_presliding(const SweepSignals& s, const SweepSegmentation& seg
   f.autocorrelation_samples = detail::integrated_autocorrelation_time(spans, longest / 2);
   const double scale = variance * f.autocorrelation_samples;
   const auto& cov = x1.covariance;
-  f.sigma0_statistical_std = cov ? std::sqrt((*cov)(0, 0) * scale) : INFINITY;
-  f.sigma1_statistical_std = cov ? std::sqrt((*cov)(1, 1) * scale) : INFINITY;
+  f.sigma0_scaled_std = cov ? std::sqrt((*cov)(0, 0) * scale) : INFINITY;
+  f.sigma1_scaled_std = cov ? std::sqrt((*cov)(1, 1) * scale) : INFINITY;
+  const auto& ccov = x1.cluster_covariance;
+  f.sigma0_stroke_std = ccov ? std::sqrt(std::max(0.0, (*ccov)(0, 0))) : 0.0;
+  f.sigma1_stroke_std = ccov ? std::sqrt(std::max(0.0, (*ccov)(1, 1))) : 0.0;
+  f.sigma0_statistical_std = std::max(f.sigma0_scaled_std, f.sigma0_stroke_std);
+  f.sigma1_statistical_std = std::max(f.sigma1_scaled_std, f.sigma1_stroke_std);
   f.correlation = cov ? (*cov)(0, 1) / std::sqrt((*cov)(0, 0) * (*cov)(1, 1)) : 0.0;
   if (!cov) f.warnings.push_back("singular covariance: σ0 and σ1 cannot be told apart");
 
@@ -428,35 +447,227 @@ PreslidingFit fit_presliding(const SweepSignals& s, const SweepSegmentation& seg
     const Solution x2 = solve(coarse, map, start2, sigma0_lo, sigma0_hi, dither_hi, o.fit_dither,
                               f0_bound, o.max_iterations, false);
     if (x2.usable) {
-      f.sigma0_method_std = std::abs(x2.sigma0 - x1.sigma0);
-      f.sigma1_method_std = std::abs(x2.sigma1 - x1.sigma1);
+      f.sigma0_half_rate_std = std::abs(x2.sigma0 - x1.sigma0);
+      f.sigma1_half_rate_std = std::abs(x2.sigma1 - x1.sigma1);
     }
   } else {
     f.warnings.push_back("strokes too short for the half-rate check: no method uncertainty");
   }
-  f.sigma0_Nm_per_rad = {x1.sigma0, std::hypot(f.sigma0_statistical_std, f.sigma0_method_std)};
-  f.sigma1_Nms_per_rad = {x1.sigma1, std::hypot(f.sigma1_statistical_std, f.sigma1_method_std)};
+  f.sigma0_Nm_per_rad.value = x1.sigma0;
+  f.sigma1_Nms_per_rad.value = x1.sigma1;
   f.dither_velocity_rad_per_s = x1.dither;
   if (x1.sigma0 <= sigma0_lo * 1.0001 || x1.sigma0 >= sigma0_hi * 0.9999) {
     f.warnings.push_back("σ0 at the end of its search range: the segment does not resolve it");
-    f.sigma0_Nm_per_rad.std = INFINITY;
+    f.sigma0_at_search_limit = true;
   }
   f.initial_friction_Nm = x1.f0;
   f.rms_residual_Nm = std::sqrt(ss / static_cast<double>(total));
   f.strokes = static_cast<int>(strokes.size());
   f.steps = static_cast<int>(total);
-  if (inertia > 0.0) {
-    physics::LuGreParameters positive = map.positive;
-    positive.sigma0_Nm_per_rad = x1.sigma0;
-    positive.sigma1_Nms_per_rad = x1.sigma1;
-    f.damping_ratio =
-        (x1.sigma1 + positive.viscous_Nms_per_rad) / (2.0 * std::sqrt(x1.sigma0 * inertia));
-    f.passivity_damping_limit = physics::passivity_damping_limit(positive, inertia);
-  }
   const std::size_t stride =
       std::max<std::size_t>(1, (series.size() + static_cast<std::size_t>(o.max_series_points) - 1) /
                                    static_cast<std::size_t>(o.max_series_points));
   for (std::size_t k = 0; k < series.size(); k += stride) f.series.push_back(series[k]);
+  out.sum_of_squares = ss;
+  out.steps = total;
+  out.solution = x1;
+  out.residuals = std::move(residuals);
+  out.ok = true;
+  return out;
+}
+
+// The resolution check (docs/friction-identification.md, "Pre-sliding"): does the measurement
+// chain (position counts → reconstruction → smoothing → fit) see σ1? The fitted model, with
+// σ1 = sigma1_generated, predicts the torque of every step on the angle the fit used, θ̂ (the
+// fit's residuals added, so the noise keeps its level and correlation); θ̂ is recorded again in
+// counts of `resolution` (offset by a fixed fraction of a count), reconstructed the same way, and
+// fitted from the known values. Returns (σ0*, σ1*) of that fit, or nullopt.
+std::optional<std::pair<double, double>> resolution_check(
+    const SweepSignals& s, const SweepSegmentation& seg, const std::vector<double>& angle,
+    bool crossings, const SavitzkyGolay& smoother, const physics::DirectionalLuGreParameters& map,
+    std::size_t D, const AngleFit& fitted, double sigma1_generated, double resolution,
+    const PreslidingOptions& o) {
+  const Solution& x = fitted.solution;
+  const std::vector<SegmentData> strokes = cut_strokes(s, seg, angle, 0.0, D);
+  if (strokes.size() != fitted.residuals.size() || !(resolution > 0.0)) return std::nullopt;
+  std::vector<std::vector<double>> generated(strokes.size());
+  for (std::size_t j = 0; j < strokes.size(); ++j) {
+    const SegmentData& d = strokes[j];
+    if (fitted.residuals[j].size() != d.v.size()) return std::nullopt;
+    generated[j].resize(d.v.size());
+    simulate_stroke(d, map, x.sigma0, sigma1_generated, x.dither, x.f0[j], generated[j].data());
+    for (std::size_t k = 0; k < d.v.size(); ++k) generated[j][k] += fitted.residuals[j][k];
+  }
+  std::vector<double> recorded(angle.size());
+  for (std::size_t k = 0; k < angle.size(); ++k) {
+    recorded[k] = std::round(angle[k] / resolution + kResolutionCheckOffset) * resolution;
+  }
+  const std::vector<double> again =
+      smoother.apply(crossings ? level_crossing_interpolation(recorded) : recorded, 0, s.step_s());
+  std::vector<SegmentData> strokes2 = cut_strokes(s, seg, again, 0.0, D);
+  if (strokes2.size() != strokes.size()) return std::nullopt;
+  for (std::size_t j = 0; j < strokes2.size(); ++j) {
+    if (strokes2[j].y.size() != generated[j].size()) return std::nullopt;
+    strokes2[j].y = generated[j];
+  }
+  const double g_max = std::max(map.positive.static_Nm, map.negative.static_Nm);
+  Solution start = x;
+  start.sigma1 = sigma1_generated;
+  const Solution x2 =
+      solve(strokes2, map, start, x.sigma0 * 1e-3, x.sigma0 * 1e3, std::max(10.0 * x.dither, 1e-9),
+            o.fit_dither, kInitialFrictionBound * g_max, o.max_iterations, false);
+  if (!x2.usable) return std::nullopt;
+  return std::make_pair(x2.sigma0, x2.sigma1);
+}
+
+}  // namespace
+
+PreslidingFit fit_presliding(const SweepSignals& s, const SweepSegmentation& seg,
+                             const StaticFrictionFit& friction, std::optional<double> inertia_kgm2,
+                             const PreslidingOptions& o) {
+  o.validate();
+  PreslidingFit f;
+  if (seg.presliding.empty()) {
+    f.reason = "the run has no pre-sliding segment (small reversals around standstill)";
+    return f;
+  }
+  if (!friction.any_identified()) {
+    f.reason = "no static friction map (the bristle model needs g(v))";
+    return f;
+  }
+  if (!seg.angle_from_position) {
+    f.reason =
+        "the run has no position dataset: the integral of the recorded velocity is not "
+        "precise enough for bristle deflections of micro-radians";
+    return f;
+  }
+  if (seg.angle_rad.size() != s.size()) {
+    f.reason = "segmentation does not belong to these signals";
+    return f;
+  }
+  std::vector<std::string> warnings;
+  if (!friction.positive.identified || !friction.negative.identified) {
+    warnings.push_back("static map of one direction only: the other direction is assumed equal");
+  }
+  double inertia = 0.0;
+  if (inertia_kgm2 && *inertia_kgm2 > 0.0) {
+    inertia = *inertia_kgm2;
+  } else {
+    warnings.push_back("no inertia: the J_e·dΩ/dt term is left out");
+  }
+  const physics::DirectionalLuGreParameters map = friction.lugre(1.0, 0.0);
+
+  // Fit steps of D samples; the angle smoothed (zero phase) against its quantisation. The torque
+  // stays raw: its noise is white and the model is nonlinear, so smoothing it would not commute
+  // with the model.
+  const auto D =
+      static_cast<std::size_t>(std::max(1.0, std::floor(s.sample_rate_hz / o.max_fit_rate_hz)));
+  if (s.sample_rate_hz < kRecommendedRateHz) {
+    warnings.push_back(
+        format("sampled at %.4g Hz: below %.4g Hz the bristle transitions are "
+               "barely resolved and σ0, σ1 may be biased beyond their std",
+               s.sample_rate_hz, kRecommendedRateHz));
+  }
+  const int m = SavitzkyGolay::half_width_for(o.smoothing_window_s, s.sample_rate_hz, 2);
+  const SavitzkyGolay smoother(m, 2, 0);
+  std::vector<SampleRange> stroke_ranges;
+  for (const PreslidingSegment& p : seg.presliding)
+    stroke_ranges.insert(stroke_ranges.end(), p.strokes.begin(), p.strokes.end());
+  const double repeated = repeated_sample_fraction(seg.angle_rad, stroke_ranges);
+
+  // The recorded staircase, and for a quantised record its level-crossing reconstruction
+  // (level_crossing.hpp). Which one describes the unseen angle better is decided by the data:
+  // the fit explaining the torque better wins. Strokes differ in their residual level (creep
+  // reversals against the faster moves at the end of a segment, several times larger), so the
+  // comparison gives every stroke a residual variance of its own: with L = Σ_j n_j·ln(S_j/n_j),
+  // the likelihood ratio of the two is exp(−(L_best − L_other)/(2τ)) (τ: n_j/τ independent
+  // residuals per stroke), the other's weight
+  //   w = 1/(1 + exp((L_other − L_best)/(2τ))),
+  // and its result enters the method part as sqrt(w(1 − w))·|Δ| (the spread of the two-model
+  // average).
+  const bool quantised = repeated >= kQuantisedRepeatFraction;
+  std::vector<double> best_angle = smoother.apply(seg.angle_rad, 0, s.step_s());
+  AngleFit best = fit_angle(s, seg, best_angle, map, inertia, D, o);
+  AngleFit other;
+  bool crossings_best = false;
+  if (quantised) {
+    std::vector<double> crossing_angle =
+        smoother.apply(level_crossing_interpolation(seg.angle_rad), 0, s.step_s());
+    AngleFit crossings = fit_angle(s, seg, crossing_angle, map, inertia, D, o);
+    if (crossings.ok && (!best.ok || crossings.stroke_log_variance < best.stroke_log_variance)) {
+      std::swap(best, crossings);
+      std::swap(best_angle, crossing_angle);
+      crossings_best = true;
+    }
+    other = std::move(crossings);
+  }
+  if (!best.ok) {
+    best.fit.warnings.insert(best.fit.warnings.begin(), warnings.begin(), warnings.end());
+    best.fit.segments = static_cast<int>(seg.presliding.size());
+    return best.fit;
+  }
+  f = std::move(best.fit);
+  f.warnings.insert(f.warnings.begin(), warnings.begin(), warnings.end());
+  f.segments = static_cast<int>(seg.presliding.size());
+  f.fit_rate_hz = s.sample_rate_hz / static_cast<double>(D);
+  f.repeated_angle_fraction = repeated;
+  f.angle_from_level_crossings = crossings_best;
+  if (other.ok) {
+    const double log_ratio =
+        0.5 * (other.stroke_log_variance - best.stroke_log_variance) / f.autocorrelation_samples;
+    const double w = 1.0 / (1.0 + std::exp(std::min(log_ratio, 700.0)));
+    const double spread = std::sqrt(w * (1.0 - w));
+    f.alternative_angle_weight = w;
+    f.alternative_sigma0_Nm_per_rad = other.solution.sigma0;
+    f.alternative_sigma1_Nms_per_rad = other.solution.sigma1;
+    f.alternative_rms_residual_Nm =
+        std::sqrt(other.sum_of_squares / static_cast<double>(other.steps));
+    f.sigma0_reconstruction_std = spread * std::abs(other.solution.sigma0 - best.solution.sigma0);
+    f.sigma1_reconstruction_std = spread * std::abs(other.solution.sigma1 - best.solution.sigma1);
+  }
+  // Resolution check of a quantised record: how much the measurement chain scales σ1
+  // (a = σ1*/σ1_gen) and moves σ0. An estimate seen through a chain of gain a stands for a true
+  // value of about σ1/a: the method part gets σ1·|1/a − 1|, the statistical part is scaled by
+  // 1/a where a < 1 (a clamped to [0.1, 10]); σ0 gets the change |σ0* − σ0|.
+  if (quantised) {
+    const double sigma1_reference = inertia > 0.0 ? std::sqrt(best.solution.sigma0 * inertia)
+                                                  : best.solution.sigma0 * kReferenceBristleTime_s;
+    const double sigma1_generated = std::max(best.solution.sigma1, sigma1_reference);
+    const auto check = resolution_check(s, seg, best_angle, crossings_best, smoother, map, D, best,
+                                        sigma1_generated, seg.angle_resolution_rad, o);
+    if (check) {
+      f.resolution_sigma1_generated = sigma1_generated;
+      f.resolution_sigma1_seen = check->second;
+      f.sigma1_attenuation = check->second / sigma1_generated;
+      const double a = std::clamp(f.sigma1_attenuation, kMinAttenuation, 1.0 / kMinAttenuation);
+      f.sigma1_statistical_std /= std::min(a, 1.0);
+      f.sigma1_resolution_std = best.solution.sigma1 * std::abs(1.0 / a - 1.0);
+      f.sigma0_resolution_std = std::abs(check->first - best.solution.sigma0);
+      if (f.sigma1_attenuation < kMinAttenuation) {
+        f.warnings.push_back(
+            format("σ1 not resolved: the resolution check sees %.3g of a bristle damping of "
+                   "%.3g N·m·s/rad",
+                   check->second, sigma1_generated));
+      }
+    } else {
+      f.warnings.push_back("resolution check failed: no resolution part in the std");
+    }
+  }
+  f.sigma0_method_std =
+      std::hypot(f.sigma0_half_rate_std, f.sigma0_reconstruction_std, f.sigma0_resolution_std);
+  f.sigma1_method_std =
+      std::hypot(f.sigma1_half_rate_std, f.sigma1_reconstruction_std, f.sigma1_resolution_std);
+  f.sigma0_Nm_per_rad.std = std::hypot(f.sigma0_statistical_std, f.sigma0_method_std);
+  f.sigma1_Nms_per_rad.std = std::hypot(f.sigma1_statistical_std, f.sigma1_method_std);
+  if (f.sigma0_at_search_limit) f.sigma0_Nm_per_rad.std = INFINITY;
+  if (inertia > 0.0) {
+    physics::LuGreParameters positive = map.positive;
+    positive.sigma0_Nm_per_rad = f.sigma0_Nm_per_rad.value;
+    positive.sigma1_Nms_per_rad = f.sigma1_Nms_per_rad.value;
+    f.damping_ratio = (f.sigma1_Nms_per_rad.value + positive.viscous_Nms_per_rad) /
+                      (2.0 * std::sqrt(f.sigma0_Nm_per_rad.value * inertia));
+    f.passivity_damping_limit = physics::passivity_damping_limit(positive, inertia);
+  }
   f.identified = true;
   return f;
 }

@@ -14,11 +14,20 @@
 // model driven by the quantised angle holds it. The global start for σ0 is a DIRECT-L search over
 // log σ0 (σ1 = 0); σ1 starts from the linear least squares given σ0.
 //
-// Uncertainty: the covariance scaled by the residual variance and the residuals' integrated
-// autocorrelation time (statistical), combined in quadrature with a method part, the change of
-// the result when the same fit runs at half the step rate (how well the record resolves the
-// bristle transitions). σ1 is weakly identifiable (its term σ1·dz/dt is small at pre-sliding
-// speeds): its standard deviation says so.
+// A quantised angle record (a staircase at creep speed: ≥ 10 % of consecutive stroke samples
+// repeat) is fitted twice, as recorded and reconstructed from its level crossings
+// (level_crossing.hpp); the fit that explains the torque better (per-stroke Gaussian likelihood)
+// is reported. Smoothing a staircase puts errors into the regressor of σ1 that attenuate σ1 and
+// hide its uncertainty.
+//
+// Uncertainty: statistical ⊕ method. Statistical: the larger of the covariance scaled by the
+// residual variance and the residuals' integrated autocorrelation time, and the cluster-robust
+// covariance with the strokes as clusters. Method: the change of the result at half the step rate
+// (how well the record resolves the bristle transitions), the evidence-weighted spread between the
+// two angle reconstructions, and for a quantised record the resolution check (the fitted model's
+// torque on the fitted angle, recorded again in counts and refitted: how the measurement chain
+// scales σ1). σ1 is weakly identifiable (its term σ1·dz/dt is small at pre-sliding speeds): its
+// standard deviation says so. docs/friction-identification.md gives the rules.
 //
 // Optionally (fit_dither) the drift during slow turning is modelled too: each step becomes two
 // exact half steps at v ± v_d (net motion v·H) with a fitted dither amplitude v_d, so the
@@ -70,6 +79,30 @@ struct PreslidingFit {
   // Parts of the standard deviations (combined in quadrature into the estimates' std).
   double sigma0_statistical_std = 0.0, sigma0_method_std = 0.0;
   double sigma1_statistical_std = 0.0, sigma1_method_std = 0.0;
+  // The statistical part is the larger of: the covariance scaled by the residual variance and τ
+  // (scaled), and the cluster-robust covariance with the strokes as clusters (stroke).
+  double sigma0_scaled_std = 0.0, sigma1_scaled_std = 0.0;
+  double sigma0_stroke_std = 0.0, sigma1_stroke_std = 0.0;
+  // The method part combines in quadrature: the change at half the step rate, and the spread
+  // between the two angle reconstructions weighted by the evidence (reconstruction).
+  double sigma0_half_rate_std = 0.0, sigma1_half_rate_std = 0.0;
+  double sigma0_reconstruction_std = 0.0, sigma1_reconstruction_std = 0.0;
+  double sigma0_resolution_std = 0.0, sigma1_resolution_std = 0.0;
+  // Resolution check of a quantised record (docs): the fitted model with σ1 = generated predicts
+  // the torque, the angle is recorded again in counts and fitted: σ1 seen, attenuation = seen /
+  // generated (1 if not run). The statistical part of σ1 is divided by the attenuation.
+  double resolution_sigma1_generated = 0.0, resolution_sigma1_seen = 0.0;
+  double sigma1_attenuation = 1.0;
+  // Angle reconstruction. A quantised record (this fraction of consecutive stroke samples
+  // repeat, at least 10 %) is fitted twice, as recorded and reconstructed from its level
+  // crossings (level_crossing.hpp); the fit with the smaller sum of squares is reported, the
+  // other one (its σ0, σ1, RMS) with its posterior weight.
+  double repeated_angle_fraction = 0.0;
+  bool angle_from_level_crossings = false;  // the reported fit uses the reconstruction
+  double alternative_angle_weight = 0.0;    // 0: no alternative fitted (or none plausible)
+  double alternative_sigma0_Nm_per_rad = 0.0, alternative_sigma1_Nms_per_rad = 0.0;
+  double alternative_rms_residual_Nm = 0.0;
+  bool sigma0_at_search_limit = false;  // the std of σ0 is then +inf
   // Amplitude v_d of the unseen dither (fit_dither only; a nuisance parameter, rad/s).
   double dither_velocity_rad_per_s = 0.0;
   std::vector<double> initial_friction_Nm;  // F0 per stroke

@@ -95,6 +95,13 @@ TEST(RefitScenario, CommissionsTheXAxisFromCapturesToAProfileWithinTheTargets) {
         relative_error(x.friction.sigma0_Nm_per_rad, truth.friction.positive.sigma0_Nm_per_rad),
         0.30)
         << x.friction.sigma0_Nm_per_rad;
+    // σ1 within 50 %, or, where the data cannot tell it, the truth inside two reported std.
+    ASSERT_TRUE(x.friction_std);
+    const double sigma1_error =
+        std::abs(x.friction.sigma1_Nms_per_rad - truth.friction.positive.sigma1_Nms_per_rad);
+    EXPECT_TRUE(sigma1_error < 0.5 * truth.friction.positive.sigma1_Nms_per_rad ||
+                sigma1_error < 2.0 * x.friction_std->sigma1_Nms_per_rad)
+        << "σ1 " << x.friction.sigma1_Nms_per_rad << " ± " << x.friction_std->sigma1_Nms_per_rad;
   }
   {
     // Every dominant mode found within 1 % / 10 % (the nearest fitted mode to each true pole).

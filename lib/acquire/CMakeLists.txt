@@ -14,5 +14,5 @@ drivecal_module(acquire
     src/capture_job.cpp
     src/capture_summary.cpp
     src/inspect.cpp
-  PUBLIC_DEPS drivecal::nc drivecal::core drivecal::capture drivecal::lsv2client
+  PUBLIC_DEPS drivecal::nc drivecal::core drivecal::capture drivecal::lsv2client drivecal::frf
   PRIVATE_DEPS drivecal::asio)

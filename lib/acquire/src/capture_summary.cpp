@@ -9,91 +9,42 @@
 #include "drivecal/acquire/sweep_plan.hpp"
 #include "drivecal/capture/capture_reader.hpp"
 #include "drivecal/capture/format.hpp"
+#include "drivecal/core/error.hpp"
+#include "drivecal/frf/frf_estimator.hpp"
 #include "summary_analysis.hpp"
 
 namespace drivecal::acquire {
-namespace {
-
-// A hit: the hammer force rises above the threshold. Pulses closer than this to the end of the
-// previous one belong to the same swing (a double hit).
-constexpr double kDoubleHitWindow_s = 0.05;
-constexpr double kMinHitThreshold_N = 20.0;
-// Samples within this fraction of the peak that make a flat top (clipped at full scale).
-constexpr double kClipFraction = 0.999;
-constexpr std::size_t kClipSamples = 3;
-// Span before a hit over which its pre-hit velocity is averaged.
-constexpr double kPreHitSpan_s = 0.05;
-
-std::vector<HitSummary> find_hits(const std::vector<double>& force_N, double rate_hz) {
-  std::vector<HitSummary> hits;
-  if (force_N.empty()) return hits;
-  // Noise level from the median absolute deviation of the whole record (hits are rare).
-  std::vector<double> magnitude(force_N.size());
-  std::transform(force_N.begin(), force_N.end(), magnitude.begin(),
-                 [](double f) { return std::abs(f); });
-  auto mid = magnitude.begin() + static_cast<std::ptrdiff_t>(magnitude.size() / 2);
-  std::nth_element(magnitude.begin(), mid, magnitude.end());
-  const double threshold_N = std::max(kMinHitThreshold_N, 10.0 * 1.4826 * *mid);
-  const auto window = static_cast<std::size_t>(kDoubleHitWindow_s * rate_hz);
-  std::size_t i = 0;
-  const std::size_t n = force_N.size();
-  while (i < n) {
-    if (force_N[i] <= threshold_N) {
-      ++i;
-      continue;
-    }
-    HitSummary hit;
-    hit.t_s = static_cast<double>(i) / rate_hz;
-    std::size_t pulses = 0;
-    std::size_t end = i;
-    std::vector<double> pulse_peaks;
-    // Walk pulses of this swing until a quiet window follows one.
-    while (true) {
-      ++pulses;
-      double peak = 0;
-      while (end < n && force_N[end] > 0.5 * threshold_N) peak = std::max(peak, force_N[end++]);
-      pulse_peaks.push_back(peak);
-      std::size_t next = end;
-      while (next < n && next < end + window && force_N[next] <= threshold_N) ++next;
-      if (next < n && next < end + window) {
-        end = next;
-        continue;
-      }
-      break;
-    }
-    hit.peak_force_N = *std::max_element(pulse_peaks.begin(), pulse_peaks.end());
-    hit.double_hit = pulses > 1;
-    std::size_t flat = 0;
-    for (std::size_t k = i; k < end; ++k) {
-      if (force_N[k] >= kClipFraction * hit.peak_force_N) ++flat;
-    }
-    hit.overload = flat >= kClipSamples;
-    hits.push_back(hit);
-    i = end + 1;
-  }
-  return hits;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 void analyse_recorded_run(const std::string& file, CaptureSummary& summary, const SweepPlan* plan) {
   const auto capture = capture::read_capture(file);
   const auto& run = capture.run(summary.run);
   summary.samples = run.samples;
   if (run.kind == capture::RunKind::kImpulse) {
-    summary.hits = find_hits(run.dataset(capture::kHammerForce).values, run.sample_rate_hz);
-    if (run.has_dataset(capture::kVelocity)) {
-      const auto& velocity = run.dataset(capture::kVelocity).values;
-      const auto span = static_cast<std::size_t>(kPreHitSpan_s * run.sample_rate_hz);
-      for (auto& hit : summary.hits) {
-        const auto end =
-            std::min(velocity.size(), static_cast<std::size_t>(hit.t_s * run.sample_rate_hz));
-        const std::size_t begin = end > span ? end - span : 0;
-        if (end <= begin) continue;
-        double sum = 0.0;
-        for (std::size_t k = begin; k < end; ++k) sum += velocity[k];
-        hit.pre_hit_velocity_rad_per_s = sum / static_cast<double>(end - begin);
+    // The same hit finder and rules as the identification (drivecal refit), so that what the
+    // summary calls accepted is what the FRF will average.
+    const auto axis = capture.axes.find(run.axis);
+    if (axis == capture.axes.end()) {
+      throw InputError("the impulse run names axis '" + run.axis + "', which has no datasheet",
+                       file + ": /runs/" + run.name, "write the capture with drivecal capture");
+    }
+    const frf::HitAnalysis analysis = frf::analyse_hits(frf::impulse_record(run, axis->second));
+    summary.hits.clear();
+    for (const frf::HitDecision& decision : analysis.hits) {
+      HitSummary hit;
+      hit.t_s = static_cast<double>(decision.trigger_sample) / run.sample_rate_hz;
+      hit.peak_force_N = decision.peak_N;
+      hit.pre_hit_velocity_rad_per_s = decision.pre_hit_velocity_rad_per_s;
+      hit.accepted = decision.accepted;
+      hit.double_hit = decision.reason == frf::HitRejection::kDoubleHit;
+      hit.overload = decision.reason == frf::HitRejection::kOverload;
+      if (!decision.accepted) {
+        hit.verdict = std::string(frf::to_string(decision.reason));
+        if (!decision.detail.empty()) hit.verdict += " (" + decision.detail + ")";
+      } else if (decision.at_standstill) {
+        hit.verdict = "axis at standstill";
       }
+      summary.hits.push_back(std::move(hit));
     }
     return;
   }
@@ -123,9 +74,9 @@ void CaptureSummary::print(std::ostream& out) const {
   }
   if (!hits.empty() || (sample_rate_hz > 0 && plateaus.empty())) {
     std::size_t good = 0;
-    for (const auto& h : hits) good += (!h.double_hit && !h.overload) ? 1 : 0;
+    for (const auto& h : hits) good += h.accepted ? 1 : 0;
     out << "  hits         " << hits.size() << " found, " << good
-        << " clean (the identification decides which it uses)\n";
+        << " accepted by the FRF rules (docs/frf.md)\n";
     if (hits.empty() && traverse_feed_mm_per_min <= 0) {
       // nothing to say about the motion of a run without hits
     } else if (traverse_feed_mm_per_min > 0) {
@@ -147,8 +98,8 @@ void CaptureSummary::print(std::ostream& out) const {
         out << "  Ω " << std::setw(7) << std::setprecision(2) << *h.pre_hit_velocity_rad_per_s
             << " rad/s";
       }
-      out << (h.double_hit ? "  double hit" : "") << (h.overload ? "  overload (clipped)" : "")
-          << "\n";
+      out << (h.accepted ? "  accepted" : "  rejected") << (h.verdict.empty() ? "" : ": ")
+          << h.verdict << "\n";
     }
   }
   out.flags(flags);

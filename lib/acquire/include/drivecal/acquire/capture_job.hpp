@@ -89,13 +89,16 @@ struct PlateauSummary {
   std::size_t samples = 0;
 };
 
+// One hit as the FRF estimation judges it (frf::analyse_hits, docs/frf.md "Hit rejection").
 struct HitSummary {
-  double t_s = 0;
+  double t_s = 0;  // trigger time after the run's first sample
   double peak_force_N = 0;
-  // Mean motor velocity over the 50 ms before the hit (from the run's velocity).
+  // Mean motor velocity over the span before the hit (frf's pre-hit span), if the run has it.
   std::optional<double> pre_hit_velocity_rad_per_s;
-  bool double_hit = false;  // a second pulse within the record window
-  bool overload = false;    // several samples at the sensor's full scale
+  bool accepted = false;    // the FRF averages this hit
+  bool double_hit = false;  // rejected: a second pulse follows within the hit
+  bool overload = false;    // rejected: the force is clipped at the sensor's full scale
+  std::string verdict;      // the rejection reason with its numbers, or a note on an accepted hit
 };
 
 struct CaptureSummary {

@@ -13,8 +13,14 @@ if(CMAKE_CXX_COMPILER_ID MATCHES Clang)
   get_target_property(capture_sources drivecal_capture SOURCES)
   get_target_property(capture_dir drivecal_capture SOURCE_DIR)
   list(TRANSFORM capture_sources PREPEND ${capture_dir}/)
-  add_executable(fuzz_capture_reader fuzz_capture_reader.cpp ${capture_sources})
-  target_include_directories(fuzz_capture_reader PRIVATE ${capture_dir}/include ${capture_dir}/src)
+  # ... with the shared HDF5 support they are built on (lib/hdf5).
+  get_target_property(hdf5_support_sources drivecal_hdf5 SOURCES)
+  get_target_property(hdf5_support_dir drivecal_hdf5 SOURCE_DIR)
+  list(TRANSFORM hdf5_support_sources PREPEND ${hdf5_support_dir}/)
+  add_executable(fuzz_capture_reader fuzz_capture_reader.cpp ${capture_sources}
+                                   ${hdf5_support_sources})
+  target_include_directories(fuzz_capture_reader PRIVATE ${capture_dir}/include ${capture_dir}/src
+                                                    ${hdf5_support_dir}/include)
   target_link_libraries(fuzz_capture_reader PRIVATE drivecal::core HDF5::HDF5 Threads::Threads
                                                     drivecal_warnings)
   target_compile_options(fuzz_capture_reader PRIVATE -fsanitize=fuzzer,address)

@@ -5,11 +5,10 @@ drivecal_module(capture
     src/capture_reader.cpp
     src/capture_writer.cpp
     src/format.cpp
-    src/global_heap_check.cpp
     src/hdf5_support.cpp
     src/run_copy.cpp
     src/run_writer.cpp
     src/specs.cpp
     src/writer_lock.cpp
   PUBLIC_DEPS drivecal::core
-  PRIVATE_DEPS HDF5::HDF5 Threads::Threads)
+  PRIVATE_DEPS drivecal::hdf5 HDF5::HDF5 Threads::Threads)

@@ -1,11 +1,11 @@
 #pragma once
-// Internal: a guard against a hazard of libhdf5 1.10 found by fuzzing (docs/capture-format.md,
-// "Fuzzing and libhdf5"). Variable-length strings live in "global heap collections", which
-// carry no checksum; libhdf5 1.10.8 trusts the object sizes inside a collection, so a damaged
-// one makes it loop forever (a free-space object of size 0) or copy far out of bounds (a huge
-// object size) as soon as any variable-length string is read. drivecal itself writes only
-// fixed-length strings (inside checksummed object headers); for files of other tools the
-// reader checks every collection's layout, exactly as libhdf5's decoder walks it, before it
+// A guard against a hazard of libhdf5 1.10 found by fuzzing
+// (docs/capture-format.md, "Fuzzing and libhdf5"). Variable-length strings live in "global heap
+// collections", which carry no checksum; libhdf5 1.10.8 trusts the object sizes inside a
+// collection, so a damaged one makes it loop forever (a free-space object of size 0) or copy far
+// out of bounds (a huge object size) as soon as any variable-length string is read. drivecal itself
+// writes only fixed-length strings (inside checksummed object headers); for files of other tools
+// the reader checks every collection's layout, exactly as libhdf5's decoder walks it, before it
 // lets libhdf5 read a variable-length string.
 
 #include <cstddef>
@@ -15,7 +15,7 @@
 #include <span>
 #include <string>
 
-namespace drivecal::capture::detail {
+namespace drivecal::hdf5 {
 
 class GlobalHeapGuard {
  public:
@@ -40,4 +40,4 @@ class GlobalHeapGuard {
 // nothing. Exposed for tests.
 std::optional<std::string> find_damaged_global_heap(std::span<const std::byte> bytes);
 
-}  // namespace drivecal::capture::detail
+}  // namespace drivecal::hdf5

@@ -1,4 +1,4 @@
-#include "global_heap_check.hpp"
+#include "drivecal/hdf5/global_heap_check.hpp"
 
 #include <algorithm>
 #include <array>
@@ -9,7 +9,7 @@
 
 #include "drivecal/core/error.hpp"
 
-namespace drivecal::capture::detail {
+namespace drivecal::hdf5 {
 namespace {
 
 // Layout of a global heap collection (HDF5 file format specification, "Global Heap"):
@@ -171,4 +171,4 @@ void GlobalHeapGuard::require_intact(const std::string& where) const {
   }
 }
 
-}  // namespace drivecal::capture::detail
+}  // namespace drivecal::hdf5

@@ -9,6 +9,7 @@
 #include "drivecal/acquire/inspect.hpp"
 #include "drivecal/core/error.hpp"
 #include "drivecal/core/version.hpp"
+#include "drivecal/machining/virtual_command.hpp"
 #include "drivecal/refit/refit_command.hpp"
 
 namespace {
@@ -118,6 +119,43 @@ int main(int argc, char** argv) {
                         "impulse runs' rate)");
   refit_cmd->add_flag("-q,--quiet", refit.quiet, "no summary table");
 
+  drivecal::machining::VirtualCommand virt;
+  auto* virtual_cmd = app.add_subcommand(
+      "virtual", "simulate a part program: engagement, forces, torque, power -> process file");
+  virtual_cmd->add_option("PROGRAM", virt.program_file, "NC part program (ISO subset)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  virtual_cmd->add_option("--tool", virt.tool_id,
+                          "tool id of the tool table (default: the program's T word)");
+  virtual_cmd->add_option("--tools", virt.tools_file,
+                          "tool table JSON (default: the shipped datasets/tools/tools.json)");
+  virtual_cmd->add_option("--material", virt.material, "work material, a name of the table")
+      ->required();
+  virtual_cmd->add_option(
+      "--materials", virt.materials_file,
+      "material table JSON (default: the shipped datasets/materials/materials.json)");
+  virtual_cmd->add_option("--stock", virt.stock_mm, "stock box X0,Y0,Z0,X1,Y1,Z1 in mm")
+      ->required();
+  virtual_cmd->add_option("-o,--output", virt.output_file, "process file to write (HDF5)")
+      ->required();
+  virtual_cmd->add_option("--report", virt.report_directory,
+                          "directory for the report plots (PNG) and index.md");
+  virtual_cmd->add_option_function<double>(
+      "--resolution", [&virt](double mm) { virt.options.resolution_m = mm * 1e-3; },
+      "z-map cell size, mm (default 0.25)");
+  virtual_cmd
+      ->add_option("--axial-slices", virt.options.axial_slices,
+                   "engagement slices over the engaged depth")
+      ->capture_default_str();
+  virtual_cmd
+      ->add_option("--samples-per-tooth", virt.options.samples_per_tooth,
+                   "force samples per tooth period")
+      ->capture_default_str();
+  virtual_cmd->add_option_function<double>(
+      "--state-period-ms", [&virt](double ms) { virt.options.state_period_s = ms * 1e-3; },
+      "nominal time between process states, ms (default 5)");
+  virtual_cmd->add_flag("-q,--quiet", virt.quiet, "no summary");
+
   std::string inspect_file;
   auto* inspect = app.add_subcommand("inspect", "show what a capture file holds");
   inspect->add_option("FILE", inspect_file, "capture file")->required();
@@ -136,6 +174,7 @@ int main(int argc, char** argv) {
       }
       return drivecal::refit::run_refit_command(refit, std::cout, std::cerr);
     }
+    if (*virtual_cmd) return drivecal::machining::run_virtual_command(virt, std::cout, std::cerr);
     if (*inspect) {
       drivecal::acquire::inspect_capture(inspect_file, std::cout);
       return 0;

@@ -10,6 +10,7 @@
 #include "drivecal/core/error.hpp"
 #include "drivecal/core/json_fields.hpp"
 #include "drivecal/core/version.hpp"
+#include "drivecal/sim/cutting_job.hpp"
 #include "drivecal/sim/machine_definition.hpp"
 #include "drivecal/tncserver/virtual_tnc.hpp"
 
@@ -26,6 +27,7 @@ int main(int argc, char** argv) {
   CLI::App app{"virtual-tnc: a simulated iTNC 530 serving LSV-2 (docs/virtual-tnc.md)"};
   drivecal::tncserver::VirtualTncOptions options;
   std::string machine_file;
+  std::string job_file;
   bool print_default_machine = false;
   bool version = false;
   app.add_option("--port", options.lsv2_port, "LSV-2 port (0: any free port)")
@@ -38,6 +40,9 @@ int main(int argc, char** argv) {
   app.add_option("--machine", machine_file,
                  "JSON file with the simulated machine's true parameters "
                  "(see --print-default-machine)");
+  app.add_option("--job", job_file,
+                 "JSON file of a machining job: stock, material, tools, events "
+                 "(docs/virtual-tnc.md, \"Job JSON\"); the machine then cuts");
   app.add_flag("--print-default-machine", print_default_machine,
                "print the built-in machine definition as JSON and exit");
   app.add_option("--realtime-factor", options.simulation.realtime_factor,
@@ -64,6 +69,8 @@ int main(int argc, char** argv) {
         machine_file.empty() ? drivecal::sim::default_machine()
                              : drivecal::sim::machine_from_json(
                                    drivecal::read_json_file(machine_file), machine_file);
+
+    if (!job_file.empty()) options.job = drivecal::sim::read_cutting_job(job_file);
 
     // Block the stop signals in every thread; the main thread waits for them below.
     sigset_t stop_signals;

@@ -6,5 +6,10 @@ drivecal_module(sim
     src/disturbance_frf.cpp
     src/impulse_hammer.cpp
     src/spindle.cpp
+    src/cutting_job.cpp
+    src/cutting_process.cpp
     src/machine.cpp
-  PUBLIC_DEPS drivecal::physics drivecal::nc drivecal::core Eigen3::Eigen nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS drivecal::physics drivecal::nc drivecal::cutting drivecal::core Eigen3::Eigen
+              nlohmann_json::nlohmann_json
+  # The z-map (OpenCV) stays behind CuttingProcess's pimpl: sim's headers do not include it.
+  PRIVATE_DEPS drivecal::workpiece)

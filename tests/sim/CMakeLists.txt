@@ -6,5 +6,7 @@ drivecal_test(sim_test
     impulse_hammer_test.cpp
     spindle_test.cpp
     machine_test.cpp
+    cutting_job_test.cpp
+    cutting_process_test.cpp
     allocation_guard.cpp
-  DEPS drivecal::sim)
+  DEPS drivecal::sim drivecal::workpiece)

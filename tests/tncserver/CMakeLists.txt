@@ -9,6 +9,7 @@ drivecal_test(tncserver_test
     simulation_runner_test.cpp
     operator_console_test.cpp
     tables_test.cpp
+    cutting_test.cpp
   DEPS drivecal::tncserver)
 target_include_directories(tncserver_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
@@ -19,4 +20,11 @@ if(TARGET drivecal_test_support)
     LABELS integration)
   target_include_directories(tncserver_integration_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_dependencies(tncserver_integration_test virtual-tnc)
+  # virtual-tnc --job: a slot cut end to end, the dynamometer read over LSV-2.
+  drivecal_test(tncserver_cutting_integration_test
+    SOURCES cutting_integration_test.cpp
+    DEPS drivecal::lsv2 drivecal::asio drivecal_test_support nlohmann_json::nlohmann_json
+    LABELS integration)
+  target_include_directories(tncserver_cutting_integration_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_dependencies(tncserver_cutting_integration_test virtual-tnc)
 endif()

@@ -110,6 +110,21 @@ void Machine::cycle_start() {
       }
     }
   }
+  if (cutting_) {
+    // Every T word must name a tool of the job's table (as a control checks its tool table).
+    for (const nc::Block& b : program_->blocks) {
+      if (!b.tool || *b.tool == 0) continue;
+      const auto& tools = cutting_->job().tools.tools;
+      const bool known = std::any_of(tools.begin(), tools.end(),
+                                     [&](const cutting::Tool& t) { return t.id == *b.tool; });
+      if (!known) {
+        throw InputError("block " + std::to_string(b.block_number) + " calls tool T" +
+                             std::to_string(*b.tool) + ", which is not in the job's tool table",
+                         program_->source_name + ":" + std::to_string(b.line),
+                         "add the tool to the job's tools or change the program");
+      }
+    }
+  }
   interpolator_.emplace(*program_, interpolator_limits(), setpoint_mm());
   nc_active_ = true;
   stop_requested_ = false;
@@ -148,6 +163,64 @@ void Machine::set_external_table_force(int axis, double force_N) noexcept {
 
 void Machine::set_external_spindle_torque(double torque_Nm) noexcept {
   if (std::isfinite(torque_Nm)) spindle_torque_Nm_ = torque_Nm;
+}
+
+void Machine::set_up_job(const CuttingJob& job) {
+  if (signals_.program_state == ProgramState::kRunning) {
+    throw InputError("cannot set up a job while a program is running", "job",
+                     "stop the running program first (cycle stop)");
+  }
+  cutting_ = std::make_unique<CuttingProcess>(definition_, job);
+  cutting_force_N_ = {};
+  cutting_torque_Nm_ = 0.0;
+  signals_.cutting = cutting_->signals();
+}
+
+void Machine::clear_job() {
+  if (signals_.program_state == ProgramState::kRunning) {
+    throw InputError("cannot clear the job while a program is running", "job");
+  }
+  cutting_.reset();
+  cutting_force_N_ = {};
+  cutting_torque_Nm_ = 0.0;
+  signals_.cutting = CuttingSignals{};
+}
+
+void Machine::add_cutting_event(const CuttingEvent& event) {
+  if (!cutting_) throw InputError("no job is set up", "event", "set up a job first");
+  cutting_->add_event(event);
+}
+
+std::string Machine::cutting_error() const {
+  return cutting_ && cutting_->signals().failed ? std::string(cutting_->error()) : std::string();
+}
+
+void Machine::step_cutting() noexcept {
+  CuttingInputs in;
+  for (int i = 0; i < kAxisCount; ++i) {
+    // Tool tip relative to the workpiece: the axis positions (NC coordinates), table against
+    // its frame (docs/virtual-tnc.md, "Cutting process", "Kinematics and signs").
+    const AxisStateVector& x = drives_[i].state();
+    in.tip_m(i) = x(kTablePosition) - x(kFramePosition);
+    in.tip_velocity_m_per_s(i) = x(kTableVelocity) - x(kFrameVelocity);
+    in.path_velocity_m_per_s(i) = commands_[i].setpoint_velocity_mm_per_s * 1e-3;
+  }
+  in.spindle_angle_rad = spindle_.true_angle_rad();
+  in.spindle_speed_rad_per_s = spindle_.true_speed_rad_per_s();
+  in.tool = signals_.tool;
+  in.block_number = signals_.block_number;
+  in.t_s = time_s_;
+  const bool was_failed = cutting_->signals().failed;
+  cutting_->step(in);
+  const CuttingSignals& c = cutting_->signals();
+  // Contract sign: a positive load pushes the axis toward negative; the tables carry the
+  // workpiece (X, Y) and the head the tool (Z), so every axis's load is F_wp along it.
+  for (int i = 0; i < kAxisCount; ++i) cutting_force_N_[i] = c.force_on_workpiece_N[i];
+  cutting_torque_Nm_ = c.torque_Nm;
+  signals_.cutting = c;
+  if (c.failed && !was_failed && signals_.program_state == ProgramState::kRunning) {
+    fault(MachineFault::kCutting, -1);
+  }
 }
 
 void Machine::hold_position(bool at_measured) noexcept {
@@ -208,10 +281,12 @@ void Machine::step() noexcept {
   ++tick_;
   time_s_ = static_cast<double>(tick_) * timing_.step_s;
   if (tick_ % timing_.position_divider == 0) run_nc();
+  if (cutting_) step_cutting();
   for (int i = 0; i < kAxisCount; ++i) {
-    drives_[i].step(hammer_.table_force_N(i) + external_force_N_[i], commands_[i]);
+    drives_[i].step(hammer_.table_force_N(i) + external_force_N_[i] + cutting_force_N_[i],
+                    commands_[i]);
   }
-  spindle_.step(spindle_torque_Nm_, spindle_target_rpm_ * spindle_override_);
+  spindle_.step(spindle_torque_Nm_ + cutting_torque_Nm_, spindle_target_rpm_ * spindle_override_);
 
   signals_.t_s = time_s_;
   for (int i = 0; i < kAxisCount; ++i) {

@@ -1,5 +1,6 @@
 #include "drivecal/sim/machine_definition.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -8,6 +9,7 @@
 #include "drivecal/core/json_fields.hpp"
 #include "drivecal/physics/drive.hpp"
 #include "drivecal/sim/axis_model.hpp"
+#include "drivecal/sim/random_source.hpp"
 
 namespace drivecal::sim {
 namespace {
@@ -331,6 +333,121 @@ AxisDefinition read_axis(const Reader& r, AxisDefinition a, double velocity_rate
   return a;
 }
 
+// --- cutting section -----------------------------------------------------------------------
+
+json mode_json(const ToolTipModeDefinition& m) {
+  return {{"natural_frequency_hz", m.natural_frequency_hz},
+          {"damping_ratio", m.damping_ratio},
+          {"stiffness_N_per_m", m.stiffness_N_per_m}};
+}
+
+json cutting_json(const CuttingDefinition& c) {
+  json j;
+  if (c.coefficient_factors) {
+    const auto& f = *c.coefficient_factors;
+    j["coefficient_factors"] = {{"Ktc", f.Ktc}, {"Krc", f.Krc}, {"Kac", f.Kac},
+                                {"Kte", f.Kte}, {"Kre", f.Kre}, {"Kae", f.Kae}};
+  }
+  j["runout_um"] = c.runout_um;
+  if (c.runout_angle_deg) j["runout_angle_deg"] = *c.runout_angle_deg;
+  j["wear"] = {{"edge_factor_per_min", c.wear.edge_factor_per_min},
+               {"cutting_factor_per_min", c.wear.cutting_factor_per_min}};
+  j["tool_tip"] = {
+      {"rigid", c.tool_tip.rigid}, {"x", mode_json(c.tool_tip.x)}, {"y", mode_json(c.tool_tip.y)}};
+  j["chatter_event"] = {{"stiffness_factor", c.chatter_event.stiffness_factor},
+                        {"damping_ratio", c.chatter_event.damping_ratio}};
+  j["dynamometer"] = {{"bandwidth_hz", c.dynamometer.bandwidth_hz},
+                      {"noise_std_N", c.dynamometer.noise_std_N},
+                      {"full_scale_N", c.dynamometer.full_scale_N},
+                      {"bits", c.dynamometer.bits}};
+  j["engagement"] = {{"max_period_s", c.engagement.max_period_s},
+                     {"move_fraction", c.engagement.move_fraction},
+                     {"axial_slices", c.engagement.axial_slices}};
+  j["min_spindle_rpm"] = c.min_spindle_rpm;
+  return j;
+}
+
+ToolTipModeDefinition read_mode(const Reader& r, ToolTipModeDefinition m, double step_rate_hz) {
+  r.known({"natural_frequency_hz", "damping_ratio", "stiffness_N_per_m"});
+  m.natural_frequency_hz = r.positive("natural_frequency_hz", m.natural_frequency_hz);
+  if (m.natural_frequency_hz >= 0.1 * step_rate_hz) {
+    r.fail("natural_frequency_hz",
+           "the tool-tip mode must lie below a tenth of step_rate_hz (" +
+               Reader::text(0.1 * step_rate_hz) + " Hz), found " +
+               Reader::text(m.natural_frequency_hz),
+           "lower the frequency or raise step_rate_hz");
+  }
+  m.damping_ratio = r.range("damping_ratio", m.damping_ratio, 0.0, 1.0);
+  m.stiffness_N_per_m = r.positive("stiffness_N_per_m", m.stiffness_N_per_m);
+  return m;
+}
+
+CuttingDefinition read_cutting(const Reader& r, CuttingDefinition c, double step_rate_hz) {
+  r.known({"coefficient_factors", "runout_um", "runout_angle_deg", "wear", "tool_tip",
+           "chatter_event", "dynamometer", "engagement", "min_spindle_rpm"});
+  constexpr double kMinFactor = 0.2;  // a true coefficient within 0.2 … 5 × nominal
+  constexpr double kMaxFactor = 5.0;
+  if (auto f = r.object("coefficient_factors")) {
+    f->known({"Ktc", "Krc", "Kac", "Kte", "Kre", "Kae"});
+    CoefficientFactors k = c.coefficient_factors.value_or(CoefficientFactors{});
+    k.Ktc = f->range("Ktc", k.Ktc, kMinFactor, kMaxFactor);
+    k.Krc = f->range("Krc", k.Krc, kMinFactor, kMaxFactor);
+    k.Kac = f->range("Kac", k.Kac, kMinFactor, kMaxFactor);
+    k.Kte = f->range("Kte", k.Kte, kMinFactor, kMaxFactor);
+    k.Kre = f->range("Kre", k.Kre, kMinFactor, kMaxFactor);
+    k.Kae = f->range("Kae", k.Kae, kMinFactor, kMaxFactor);
+    c.coefficient_factors = k;
+  }
+  c.runout_um = r.range("runout_um", c.runout_um, 0.0, 1000.0);
+  if (r.fields().has("runout_angle_deg")) {
+    c.runout_angle_deg =
+        r.range("runout_angle_deg", c.runout_angle_deg.value_or(0.0), -360.0, 360.0);
+  }
+  if (auto w = r.object("wear")) {
+    w->known({"edge_factor_per_min", "cutting_factor_per_min"});
+    c.wear.edge_factor_per_min =
+        w->range("edge_factor_per_min", c.wear.edge_factor_per_min, 0.0, 100.0);
+    c.wear.cutting_factor_per_min =
+        w->range("cutting_factor_per_min", c.wear.cutting_factor_per_min, 0.0, 100.0);
+  }
+  if (auto t = r.object("tool_tip")) {
+    t->known({"rigid", "x", "y"});
+    c.tool_tip.rigid = t->boolean("rigid", c.tool_tip.rigid);
+    if (auto m = t->object("x")) c.tool_tip.x = read_mode(*m, c.tool_tip.x, step_rate_hz);
+    if (auto m = t->object("y")) c.tool_tip.y = read_mode(*m, c.tool_tip.y, step_rate_hz);
+  }
+  for (const auto* m : {&c.tool_tip.x, &c.tool_tip.y}) {
+    if (m->natural_frequency_hz >= 0.1 * step_rate_hz) {
+      r.fail("tool_tip", "the tool-tip mode must lie below a tenth of step_rate_hz");
+    }
+  }
+  if (auto e = r.object("chatter_event")) {
+    e->known({"stiffness_factor", "damping_ratio"});
+    c.chatter_event.stiffness_factor =
+        e->range("stiffness_factor", c.chatter_event.stiffness_factor, 0.001, 1.0);
+    c.chatter_event.damping_ratio =
+        e->range("damping_ratio", c.chatter_event.damping_ratio, 0.0, 1.0);
+  }
+  if (auto d = r.object("dynamometer")) {
+    d->known({"bandwidth_hz", "noise_std_N", "full_scale_N", "bits"});
+    c.dynamometer.bandwidth_hz =
+        d->range("bandwidth_hz", c.dynamometer.bandwidth_hz, 0.0, 0.45 * step_rate_hz);
+    c.dynamometer.noise_std_N = d->non_negative("noise_std_N", c.dynamometer.noise_std_N);
+    c.dynamometer.full_scale_N = d->positive("full_scale_N", c.dynamometer.full_scale_N);
+    c.dynamometer.bits =
+        static_cast<int>(d->fields().integer_or("bits", c.dynamometer.bits, 8, 24));
+  }
+  if (auto e = r.object("engagement")) {
+    e->known({"max_period_s", "move_fraction", "axial_slices"});
+    c.engagement.max_period_s = e->range("max_period_s", c.engagement.max_period_s, 1e-4, 0.1);
+    c.engagement.move_fraction = e->range("move_fraction", c.engagement.move_fraction, 0.01, 2.0);
+    c.engagement.axial_slices =
+        static_cast<int>(e->fields().integer_or("axial_slices", c.engagement.axial_slices, 1, 64));
+  }
+  c.min_spindle_rpm = r.range("min_spindle_rpm", c.min_spindle_rpm, 10.0, 10000.0);
+  return c;
+}
+
 }  // namespace
 
 bool FrictionDefinition::direction_dependent() const {
@@ -446,13 +563,14 @@ json to_json(const MachineDefinition& d) {
                  {"sensor_noise_std_N", h.sensor_noise_std_N}};
   j["analog_input"] = {{"bits", d.analog_input.bits},
                        {"anti_alias_hz", d.analog_input.anti_alias_hz}};
+  j["cutting"] = cutting_json(d.cutting);
   return j;
 }
 
 MachineDefinition machine_from_json(const json& document, const std::string& source) {
   const Reader r{JsonFields(document, source)};
   r.known({"format", "format_version", "name", "step_rate_hz", "seed", "control", "interpolator",
-           "switches", "axes", "spindle", "hammer", "analog_input"});
+           "switches", "axes", "spindle", "hammer", "analog_input", "cutting"});
   const std::string format = r.fields().string_or("format", kFormat);
   if (format != kFormat) {
     r.fail("format", "expected \"" + std::string(kFormat) + "\", found \"" + format + "\"");
@@ -593,6 +711,12 @@ MachineDefinition machine_from_json(const json& document, const std::string& sou
     k.sensor_full_scale_N = h->positive("sensor_full_scale_N", k.sensor_full_scale_N);
     k.sensor_noise_std_N = h->non_negative("sensor_noise_std_N", k.sensor_noise_std_N);
   }
+  if (auto c = r.object("cutting")) {
+    d.cutting = read_cutting(*c, d.cutting, d.step_rate_hz);
+  } else if (std::max(d.cutting.tool_tip.x.natural_frequency_hz,
+                      d.cutting.tool_tip.y.natural_frequency_hz) >= 0.1 * d.step_rate_hz) {
+    r.fail("cutting", "the tool-tip mode must lie below a tenth of step_rate_hz");
+  }
   // Checks that need the whole axis (stability of the friction coupling at this step).
   for (int i = 0; i < kAxisCount; ++i) {
     const AxisDefinition& a = d.axes[i];
@@ -610,6 +734,32 @@ MachineDefinition machine_from_json(const json& document, const std::string& sou
     }
   }
   return d;
+}
+
+CoefficientFactors resolved_coefficient_factors(const MachineDefinition& d) {
+  if (d.cutting.coefficient_factors) return *d.cutting.coefficient_factors;
+  // 1 ± (3 … 15 %) per coefficient, sign and size from the machine seed (stream 70).
+  constexpr double kMinDeviation = 0.03;
+  constexpr double kMaxDeviation = 0.15;
+  RandomSource random(d.seed, 70);
+  auto draw = [&] {
+    const double size = random.uniform(kMinDeviation, kMaxDeviation);
+    return random.chance(0.5) ? 1.0 + size : 1.0 - size;
+  };
+  CoefficientFactors f;
+  f.Ktc = draw();
+  f.Krc = draw();
+  f.Kac = draw();
+  f.Kte = draw();
+  f.Kre = draw();
+  f.Kae = draw();
+  return f;
+}
+
+double resolved_runout_angle_rad(const MachineDefinition& d) {
+  if (d.cutting.runout_angle_deg) return *d.cutting.runout_angle_deg * physics::kTwoPi / 360.0;
+  RandomSource random(d.seed, 71);
+  return random.uniform(0.0, physics::kTwoPi);
 }
 
 void MachineDefinition::validate() const {

@@ -3,9 +3,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "drivecal/core/error.hpp"
+#include "drivecal/core/json_fields.hpp"
+#include "drivecal/sim/cutting_job.hpp"
 #include "log.hpp"
 
 namespace drivecal::tncserver {
@@ -83,7 +87,8 @@ std::string OperatorConsole::execute(std::string_view line, bool& quit) {
   const std::string_view text = trim(line);
   const std::vector<std::string> words = split_words(text);
   if (words.empty())
-    return "error empty command (expected select, start, stop, hammer, panel, status, quit)";
+    return "error empty command (expected select, start, stop, hammer, panel, status, job, event, "
+           "quit)";
   const std::string& verb = words.front();
   try {
     if (verb == "select") {
@@ -103,12 +108,14 @@ std::string OperatorConsole::execute(std::string_view line, bool& quit) {
     if (verb == "hammer") return hammer(words);
     if (verb == "panel") return panel(words);
     if (verb == "status") return status();
+    if (verb == "job") return job(trim(text.substr(verb.size())));
+    if (verb == "event") return event(words);
     if (verb == "quit") {
       quit = true;
       return "ok bye";
     }
     return "error unknown command '" + verb +
-           "' (expected select, start, stop, hammer, panel, status, quit)";
+           "' (expected select, start, stop, hammer, panel, status, job, event, quit)";
   } catch (const Error& e) {
     return "error " + message_of(e);
   } catch (const std::exception& e) {
@@ -190,6 +197,49 @@ std::string OperatorConsole::panel(const std::vector<std::string>& words) {
   }
   control_.machine().set_panel_overrides(panel);
   return "ok panel";
+}
+
+std::string OperatorConsole::job(std::string_view argument) {
+  if (argument.empty()) return "ok job " + control_.machine().job_status();
+  if (argument == "clear") {
+    control_.machine().clear_job();
+    log_line(LogLevel::kInfo, "operator: job cleared");
+    return "ok job cleared";
+  }
+  sim::CuttingJob job;
+  if (argument.substr(0, 5) == "file ") {
+    job = sim::read_cutting_job(std::string(trim(argument.substr(5))));
+  } else if (argument.front() == '{') {
+    job = sim::cutting_job_from_json(parse_json(std::string(argument), "job"), "job",
+                                     std::filesystem::current_path());
+  } else {
+    return "error job expects a JSON object, 'file <path>' or 'clear'";
+  }
+  control_.machine().set_up_job(job);
+  log_line(LogLevel::kInfo, "operator: job set up (" + job.material.name + ")");
+  return "ok job tools=" + std::to_string(job.tools.tools.size()) +
+         " events=" + std::to_string(job.events.size());
+}
+
+std::string OperatorConsole::event(const std::vector<std::string>& words) {
+  if (words.size() < 2) return "error event needs a type (tooth_breakage, tip_loss, chatter)";
+  nlohmann::json object = {{"type", words[1]}};
+  for (std::size_t i = 2; i < words.size(); ++i) {
+    const std::size_t eq = words[i].find('=');
+    if (eq == std::string::npos) return "error expected key=value, found '" + words[i] + "'";
+    const std::string key = words[i].substr(0, eq);
+    const double v = parse_double(words[i].substr(eq + 1), key);
+    if (key == "tooth" || key == "block" || key == "end_block") {
+      if (v != std::floor(v)) return "error " + key + " must be a whole number";
+      object[key] = static_cast<long long>(v);
+    } else {
+      object[key] = v;
+    }
+  }
+  const sim::CuttingEvent e = sim::cutting_event_from_json(object, "event");
+  control_.machine().add_cutting_event(e);
+  log_line(LogLevel::kInfo, "operator: event " + words[1]);
+  return "ok event " + words[1];
 }
 
 std::string OperatorConsole::status() {

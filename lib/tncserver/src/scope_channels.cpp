@@ -18,6 +18,7 @@ constexpr double kSpeedFactor = 1e-3;       // 0.001 rev/min
 constexpr double kCurrentFactor = 1e-4;     // 0.1 mA
 constexpr double kForceFactor = 1e-3;       // 1 mN
 constexpr double kPlcFactor = 1.0;          // raw operand value
+constexpr double kTorqueFactor = 1e-4;      // 0.1 mN·m
 
 constexpr std::uint16_t kPlcChannel = 7;
 
@@ -84,6 +85,19 @@ std::vector<ScopeChannelSpec> build_channels() {
                       kScopeBaseIntervalUs,
                       {"M", "T", "C", "I", "O", "B", "W", "D", "IB", "IW", "ID", "OB", "OW", "OD"},
                       {}});
+  channels.push_back(
+      {8,
+       "F dyn",
+       ChannelType::kAxes,
+       kScopeBaseIntervalUs,
+       {"X", "Y", "Z"},
+       {spec(R::kDynamometerX, "N"), spec(R::kDynamometerY, "N"), spec(R::kDynamometerZ, "N")}});
+  channels.push_back({9,
+                      "M cut",
+                      ChannelType::kSingle,
+                      kScopeBaseIntervalUs,
+                      {},
+                      {spec(R::kCuttingTorque, "Nm")}});
   return channels;
 }
 
@@ -125,7 +139,12 @@ double ring_factor(RingSignal signal) noexcept {
     case R::kSpindleActualCurrent:
       return kCurrentFactor;
     case R::kHammerForce:
+    case R::kDynamometerX:
+    case R::kDynamometerY:
+    case R::kDynamometerZ:
       return kForceFactor;
+    case R::kCuttingTorque:
+      return kTorqueFactor;
     case R::kPlcBlockNumber:
     case R::kPlcFeedOverride:
     case R::kPlcSpindleOverride:

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "drivecal/core/error.hpp"
@@ -23,6 +24,7 @@ constexpr double kSwingJitterFraction = 0.05;
 constexpr std::int32_t kTravelLimitError = 2001;
 constexpr std::int32_t kFollowingError = 2002;
 constexpr std::int32_t kProgramError = 2000;
+constexpr std::int32_t kCuttingError = 2003;
 
 std::int32_t quantise(double value, RingSignal signal) noexcept {
   const double raw = std::round(value / ring_factor(signal));
@@ -86,6 +88,10 @@ ScopeFrame make_scope_frame(const sim::Signals& s, const std::array<double, 3>& 
   set(R::kSpindleNominalCurrent, s.spindle.nominal_current_A);
   set(R::kSpindleActualCurrent, s.spindle.actual_current_A);
   set(R::kHammerForce, s.hammer_force_N);
+  set(R::kDynamometerX, s.cutting.dynamometer_N[0]);
+  set(R::kDynamometerY, s.cutting.dynamometer_N[1]);
+  set(R::kDynamometerZ, s.cutting.dynamometer_N[2]);
+  set(R::kCuttingTorque, s.cutting.torque_Nm);
   f[static_cast<std::size_t>(R::kPlcBlockNumber)] =
       static_cast<std::int32_t>(std::clamp<long>(s.block_number, INT32_MIN, INT32_MAX));
   auto word = [&](std::size_t i) -> std::int32_t {
@@ -233,6 +239,10 @@ void SimulationRunner::note_faults() {
         break;
       case sim::MachineFault::kFollowingError:
         e = {kFollowingError, std::string("Excessive servo lag in ") + axis};
+        break;
+      case sim::MachineFault::kCutting:
+        e = {kCuttingError, "Tool collision in block " + std::to_string(s.block_number) + ": " +
+                                machine_->cutting_error()};
         break;
       case sim::MachineFault::kNone:
         e = {kProgramError, "NC program stopped with an error"};
@@ -411,6 +421,51 @@ void SimulationRunner::clear_errors() {
     if (machine_->signals().program_state == sim::ProgramState::kError) machine_->reset();
     last_state_ = machine_->signals().program_state;
   });
+}
+
+}  // namespace drivecal::tncserver
+
+namespace drivecal::tncserver {
+
+void SimulationRunner::set_up_job(const sim::CuttingJob& job) {
+  run_between_steps([&] {
+    machine_->set_up_job(job);
+    log_line(LogLevel::kInfo, "job: material " + job.material.name + ", " +
+                                  std::to_string(job.tools.tools.size()) + " tools, " +
+                                  std::to_string(job.events.size()) + " events");
+  });
+}
+
+void SimulationRunner::clear_job() {
+  run_between_steps([&] { machine_->clear_job(); });
+}
+
+void SimulationRunner::add_cutting_event(const sim::CuttingEvent& event) {
+  run_between_steps([&] {
+    machine_->add_cutting_event(event);
+    log_line(LogLevel::kInfo, "event: " + std::string(sim::to_string(event.type)) + " added");
+  });
+}
+
+std::string SimulationRunner::job_status() const {
+  std::string line;
+  run_between_steps_const([&] {
+    const sim::CuttingProcess* c = machine_->cutting();
+    if (!c) {
+      line = "none";
+      return;
+    }
+    const sim::CuttingSignals& s = c->signals();
+    char factor[32];
+    std::snprintf(factor, sizeof factor, "%.4f", s.edge_factor);
+    line = "material=" + c->job().material.name +
+           " tools=" + std::to_string(c->job().tools.tools.size()) +
+           " tool=" + std::to_string(s.tool) + " engaged=" + (s.engaged ? "1" : "0") +
+           " events=" + std::to_string(s.events_fired) + "/" +
+           std::to_string(c->job().events.size()) + " chatter=" + (s.chatter ? "1" : "0") +
+           " edge_factor=" + factor + " failed=" + (s.failed ? "1" : "0");
+  });
+  return line;
 }
 
 }  // namespace drivecal::tncserver

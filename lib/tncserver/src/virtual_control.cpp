@@ -22,6 +22,15 @@ std::string_view to_string(ProgramRunState state) noexcept {
   return "idle";
 }
 
+void MachineLink::set_up_job(const sim::CuttingJob&) {
+  throw InputError("this machine has no cutting process", "job");
+}
+void MachineLink::clear_job() { throw InputError("this machine has no cutting process", "job"); }
+void MachineLink::add_cutting_event(const sim::CuttingEvent&) {
+  throw InputError("this machine has no cutting process", "event");
+}
+std::string MachineLink::job_status() const { return "none"; }
+
 void HammerRequest::validate() const {
   if (axis < 0 || axis > 2) throw InputError("must be X, Y or Z", "hammer.axis");
   if (count < 1 || count > 1000) throw InputError("must be 1..1000", "hammer.count");

@@ -72,6 +72,7 @@ VirtualTnc::VirtualTnc(const sim::MachineDefinition& machine, VirtualTncOptions 
   install_default_files(*files_);
   parameters_ = std::make_unique<MachineParameters>(machine_parameters_for(machine));
   runner_ = std::make_unique<SimulationRunner>(machine, *plc_, options_.simulation);
+  if (options_.job) runner_->set_up_job(*options_.job);
   control_ =
       std::make_unique<VirtualControl>(ControlIdentity{}, *files_, *plc_, *parameters_, *runner_);
   TcpServerOptions tcp;

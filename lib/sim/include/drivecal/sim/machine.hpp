@@ -7,10 +7,14 @@
 #include <array>
 #include <complex>
 #include <cstdint>
+#include <memory>
 #include <optional>
+#include <string>
 
 #include "drivecal/nc/interpolator.hpp"
 #include "drivecal/nc/program.hpp"
+#include "drivecal/sim/cutting_job.hpp"
+#include "drivecal/sim/cutting_process.hpp"
 #include "drivecal/sim/disturbance_frf.hpp"
 #include "drivecal/sim/feed_drive.hpp"
 #include "drivecal/sim/impulse_hammer.hpp"
@@ -22,7 +26,9 @@ namespace drivecal::sim {
 enum class ProgramState { kIdle, kRunning, kStopped, kFinished, kError };
 
 // Why the NC stopped with kError.
-enum class MachineFault { kNone, kTravelLimit, kFollowingError };
+// kCutting: the cutting process failed (the tool cut into the fixture below the stock bottom,
+// or moved into the workpiece with the spindle stopped); Machine::cutting_error() says which.
+enum class MachineFault { kNone, kTravelLimit, kFollowingError, kCutting };
 
 struct Signals {
   double t_s = 0.0;  // time of these measurements (the end of the last step)
@@ -38,7 +44,8 @@ struct Signals {
   int tool = 0;
   long hammer_hits = 0;  // swings so far
   MachineFault fault = MachineFault::kNone;
-  int fault_axis = -1;  // axis of a travel-limit or following-error fault
+  int fault_axis = -1;     // axis of a travel-limit or following-error fault
+  CuttingSignals cutting;  // all zero (active = false) without a job
 };
 
 class Machine {
@@ -75,6 +82,19 @@ class Machine {
   // External load torque on the spindle (cutting), opposing positive rotation when positive.
   void set_external_spindle_torque(double torque_Nm) noexcept;
 
+  // Cutting (docs/virtual-tnc.md, "Cutting process"); between steps, may allocate and throw.
+  // Sets up a job: from the next step the machine cuts the job's stock with its true values.
+  // The forces on the workpiece act on the tables, the cutting torque on the spindle. Throws
+  // InputError while a program runs or for a job the machine cannot cut.
+  void set_up_job(const CuttingJob& job);
+  void clear_job();  // no cutting any more (refused while a program runs)
+  bool has_job() const noexcept { return cutting_ != nullptr; }
+  // Adds a scripted event to the job (InputError without a job).
+  void add_cutting_event(const CuttingEvent& event);
+  const CuttingProcess* cutting() const noexcept { return cutting_.get(); }
+  // Why the NC stopped with MachineFault::kCutting ("" otherwise).
+  std::string cutting_error() const;
+
   const MachineDefinition& definition() const noexcept { return definition_; }
   const FeedDrive& drive(int axis) const noexcept { return drives_[axis]; }
   const Spindle& spindle() const noexcept { return spindle_; }
@@ -87,6 +107,7 @@ class Machine {
   void run_nc() noexcept;
   void hold_position(bool at_measured) noexcept;
   void fault(MachineFault fault, int axis) noexcept;
+  void step_cutting() noexcept;
 
   MachineDefinition definition_;
   DriveTiming timing_;
@@ -98,6 +119,9 @@ class Machine {
   bool nc_active_ = false;
   std::array<FeedDriveCommand, kAxisCount> commands_{};
   std::array<double, kAxisCount> external_force_N_{};
+  std::unique_ptr<CuttingProcess> cutting_;
+  std::array<double, kAxisCount> cutting_force_N_{};  // on the workpiece = table load
+  double cutting_torque_Nm_ = 0.0;
   double spindle_torque_Nm_ = 0.0;
   double spindle_target_rpm_ = 0.0;
   double feed_override_ = 1.0;

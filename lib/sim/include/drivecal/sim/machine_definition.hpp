@@ -11,6 +11,7 @@
 #include <array>
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -211,6 +212,74 @@ struct SwitchesDefinition {
   bool quantisation = true;  // encoders, current ADC, analog input
 };
 
+// --- cutting process (docs/virtual-tnc.md, "Cutting process") --------------------------------
+
+// What the machine's TRUE cutting coefficients are relative to the nominal material data the job
+// (and the virtual model) is told: K_true = factor · K_nominal, per coefficient.
+struct CoefficientFactors {
+  double Ktc = 1.0, Krc = 1.0, Kac = 1.0;  // cutting coefficients
+  double Kte = 1.0, Kre = 1.0, Kae = 1.0;  // edge coefficients
+};
+
+// One direction of the tool-tip structural mode (spindle, holder and tool lumped at the tip):
+// m q'' + c q' + k q = F_tool, k = stiffness, ω_n = 2π f_n, c = 2 ζ k / ω_n.
+struct ToolTipModeDefinition {
+  double natural_frequency_hz = 1200.0;
+  double damping_ratio = 0.05;
+  double stiffness_N_per_m = 8.0e7;
+};
+
+struct ToolTipDefinition {
+  bool rigid = false;       // true: no tool-tip dynamics (no regeneration)
+  ToolTipModeDefinition x;  // X direction
+  ToolTipModeDefinition y;  // Y direction
+};
+
+// Flank wear: the edge (rubbing) coefficients and, more slowly, the cutting coefficients grow
+// with the time the tool has cut: factor = 1 + rate · cutting time.
+struct WearDefinition {
+  double edge_factor_per_min = 0.05;
+  double cutting_factor_per_min = 0.005;
+};
+
+// What a scripted chatter event ("the tool holder loosens") does to the tool-tip mode unless
+// the event says otherwise: k → stiffness_factor · k (mass kept, so f_n → √factor · f_n),
+// ζ → damping_ratio.
+struct ChatterEventDefinition {
+  double stiffness_factor = 0.4;
+  double damping_ratio = 0.025;
+};
+
+// The table dynamometer (Kistler-type, charge amplifier wired to analog inputs): force on the
+// workpiece through a first-order low-pass, noise, clipping at full scale and quantisation.
+struct DynamometerDefinition {
+  double bandwidth_hz = 3000.0;  // first-order cut-off; 0: no filter
+  double noise_std_N = 0.5;
+  double full_scale_N = 20000.0;  // ± range of the analog input
+  int bits = 16;                  // ADC over ± full scale
+};
+
+// When the machine re-queries the cutter–workpiece engagement and sweeps the z-map: once the
+// tip moved move_fraction · raster resolution since the last update, or after max_period_s.
+struct EngagementUpdateDefinition {
+  double max_period_s = 0.002;
+  double move_fraction = 0.5;
+  int axial_slices = 16;
+};
+
+struct CuttingDefinition {
+  // Absent: each factor is 1 ± (3 … 15 %), sign and size drawn from the machine seed.
+  std::optional<CoefficientFactors> coefficient_factors;
+  double runout_um = 5.0;                  // true radial runout of every tool (holder, spindle)
+  std::optional<double> runout_angle_deg;  // absent: drawn from the seed
+  WearDefinition wear;
+  ToolTipDefinition tool_tip;
+  ChatterEventDefinition chatter_event;
+  DynamometerDefinition dynamometer;
+  EngagementUpdateDefinition engagement;
+  double min_spindle_rpm = 60.0;  // below this the spindle does not cut (delay line sizing)
+};
+
 struct MachineDefinition {
   std::string name = "virtual-tnc 3-axis vertical machining centre";
   double step_rate_hz = 20000.0;  // fixed internal integration step, ≥ 20 kHz
@@ -222,12 +291,17 @@ struct MachineDefinition {
   AnalogInputDefinition analog_input;
   InterpolatorDefinition interpolator;
   SwitchesDefinition switches;
+  CuttingDefinition cutting;
 
   double step_s() const { return 1.0 / step_rate_hz; }
   // Throws drivecal::InputError naming the offending field by its JSON path (e.g.
   // "axes.X.screw.lead_mm"); the same checks as machine_from_json.
   void validate() const;
 };
+
+// The factors and runout angle in effect (the definition's, or those drawn from the seed).
+CoefficientFactors resolved_coefficient_factors(const MachineDefinition& definition);
+double resolved_runout_angle_rad(const MachineDefinition& definition);
 
 // The built-in machine (docs/virtual-tnc.md, "Default machine"): X modes near 40, 64, 175 Hz.
 MachineDefinition default_machine();

@@ -34,6 +34,7 @@ class Spindle {
 
   const SpindleSignals& signals() const noexcept { return signals_; }
   double true_speed_rad_per_s() const noexcept { return x_(1); }
+  double true_angle_rad() const noexcept { return x_(0); }  // unwrapped, positive with M3
   double true_current_A() const noexcept { return x_(2); }
 
  private:

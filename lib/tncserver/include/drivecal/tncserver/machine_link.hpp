@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "drivecal/lsv2/run_info.hpp"
+#include "drivecal/sim/cutting_job.hpp"
 #include "drivecal/tncserver/oem_plc.hpp"
 #include "drivecal/tncserver/sample_ring.hpp"
 
@@ -78,6 +79,17 @@ class MachineLink {
   virtual void set_panel_overrides(const OverrideFractions& panel) = 0;
   virtual void set_execution_mode(lsv2::ExecutionState mode) = 0;
   virtual void clear_errors() = 0;
+
+  // The cutting process (docs/virtual-tnc.md, "Cutting process"). A machine without one (the
+  // defaults here) refuses with InputError.
+  // Sets up a machining job (refused while a program runs).
+  virtual void set_up_job(const sim::CuttingJob& job);
+  virtual void clear_job();
+  // Adds a scripted event to the job; one without block or t_s fires at once.
+  virtual void add_cutting_event(const sim::CuttingEvent& event);
+  // "none", or "material=<name> tools=<n> tool=<T> engaged=<0|1> events=<fired>/<n>
+  // chatter=<0|1> edge_factor=<f> failed=<0|1>" (the operator's `job` reply).
+  virtual std::string job_status() const;
 };
 
 }  // namespace drivecal::tncserver

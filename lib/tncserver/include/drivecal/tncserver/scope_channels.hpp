@@ -19,6 +19,10 @@
 //   7   PLC       2     M T C I O B  PLC operands; supported: D1000   -        1
 //                       W D IB IW ID (NC block), W1010/W1012/W1014
 //                       OB OW OD     (override words), W1016
+//   8   F dyn     1     X Y Z        table dynamometer: force on the  N        1e-3
+//                                    workpiece (cutting job; else 0)
+//   9   M cut     0     -            true cutting torque on the       N·m      1e-4
+//                                    spindle (cutting job; else 0)
 // Intervals: 600, 3000 and 21000 us as on the real control, plus 100 and 300 us (extensions
 // for 10 kHz captures); every channel's minimum interval is 100 us.
 
@@ -64,6 +68,10 @@ enum class RingSignal : std::uint8_t {
   kPlcSpindleOverride,  // W1012
   kPlcRapidOverride,    // W1014
   kPlcHeartbeat,        // W1016
+  kDynamometerX,        // cutting: dynamometer, force on the workpiece
+  kDynamometerY,
+  kDynamometerZ,
+  kCuttingTorque,  // cutting: true spindle torque of the cut
   kCount
 };
 inline constexpr std::size_t kRingSignalCount = static_cast<std::size_t>(RingSignal::kCount);

@@ -72,6 +72,13 @@ class SimulationRunner final : public MachineLink {
   void set_panel_overrides(const OverrideFractions& panel) override;
   void set_execution_mode(lsv2::ExecutionState mode) override;
   void clear_errors() override;
+  void set_up_job(const sim::CuttingJob& job) override;
+  void clear_job() override;
+  void add_cutting_event(const sim::CuttingEvent& event) override;
+  std::string job_status() const override;
+
+  // The machine itself, for tests that run without the thread (advance()).
+  const sim::Machine& machine() const noexcept { return *machine_; }
 
  private:
   struct Command {
@@ -88,6 +95,9 @@ class SimulationRunner final : public MachineLink {
 
   // Runs `f` between two steps (on the simulation thread, or directly when not running).
   void run_between_steps(std::function<void()> f);
+  void run_between_steps_const(const std::function<void()>& f) const {
+    const_cast<SimulationRunner*>(this)->run_between_steps(f);
+  }
   void loop();
   void apply_commands();
   void step_once();

@@ -29,7 +29,7 @@ struct ControlIdentity {
 };
 
 // R_PR of the virtual iTNC: the PLC layout (markers 0.., words 12288.., ...), max block
-// length 4096, 8 scope channels; the 124-byte iTNC form.
+// length 4096, 10 scope channels; the 124-byte iTNC form.
 lsv2::SystemParameters itnc_system_parameters();
 
 // The files a fresh control holds: TNC:\$MDI.H, TNC:\TOOL.T, TNC:\nc_prog\ with the demo ISO

@@ -11,9 +11,11 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "drivecal/sim/cutting_job.hpp"
 #include "drivecal/sim/machine_definition.hpp"
 #include "drivecal/tncserver/file_system.hpp"
 #include "drivecal/tncserver/lsv2_server.hpp"
@@ -34,7 +36,8 @@ struct VirtualTncOptions {
   SimulationOptions simulation;
   SessionOptions session;
   FileSystemLimits files;
-  void validate() const;  // throws InputError naming the field
+  std::optional<sim::CuttingJob> job;  // set up before the simulation starts (--job)
+  void validate() const;               // throws InputError naming the field
 };
 
 // The machine parameters R_MC reads (docs/lsv2.md, "Machine parameters"): iTNC-style

@@ -3,14 +3,13 @@
 # `drivecal virtual` command and its report (PLplot through lib/report, the z-map image with
 # OpenCV). Workbench only: the runtime links lib/process, not this module.
 find_package(OpenCV REQUIRED core imgproc imgcodecs)
-find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 drivecal_module(machining
   SOURCES
     src/virtual_machining.cpp
     src/machining_report.cpp
     src/virtual_command.cpp
   PUBLIC_DEPS drivecal::core drivecal::nc drivecal::cutting drivecal::workpiece drivecal::process
-  PRIVATE_DEPS drivecal::report ${OpenCV_LIBS} OpenSSL::Crypto nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS drivecal::report drivecal::provenance ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 # Where the shipped data files (datasets/) are looked for in a build tree.
 target_compile_definitions(drivecal_machining PRIVATE
   DRIVECAL_MACHINING_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,13 +1,11 @@
 # The refit pipeline (docs/refit.md): a capture file → per axis sweep identification, disturbance
 # FRF, modal fit and Kalman compensator → the machine profile with provenance.
-find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_package(glog REQUIRED)
 drivecal_module(refit
   SOURCES
-    src/file_digest.cpp
     src/refit.cpp
     src/refit_table.cpp
     src/refit_command.cpp
   PUBLIC_DEPS drivecal::core drivecal::capture drivecal::identify drivecal::frf drivecal::modal
               drivecal::compensator drivecal::profile
-  PRIVATE_DEPS drivecal::report OpenSSL::Crypto glog::glog)
+  PRIVATE_DEPS drivecal::report drivecal::provenance glog::glog)

@@ -8,5 +8,5 @@ drivecal_test(refit_test
     refit_fixture.cpp
     ${PROJECT_SOURCE_DIR}/tests/identify/synthetic_plant.cpp
     ${PROJECT_SOURCE_DIR}/tests/frf/synthetic.cpp
-  DEPS drivecal::refit)
+  DEPS drivecal::refit drivecal::provenance)
 target_include_directories(refit_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -13,7 +13,7 @@
 
 #include "drivecal/core/error.hpp"
 #include "drivecal/profile/profile_io.hpp"
-#include "drivecal/refit/file_digest.hpp"
+#include "drivecal/provenance/provenance.hpp"
 #include "drivecal/refit/refit.hpp"
 #include "drivecal/refit/refit_command.hpp"
 #include "independent_capture.hpp"
@@ -216,7 +216,7 @@ TEST_F(RefitCommandTest, WritesAProfileTheSharedReaderAcceptsWithTheFileHash) {
   EXPECT_TRUE(err.str().empty()) << err.str();
   const auto p = profile::read_profile_file(command.profile_file);
   EXPECT_EQ(p.axes.count("X"), 1u);
-  EXPECT_EQ(p.provenance.at("capture_sha256"), sha256_file(command.capture_file));
+  EXPECT_EQ(p.provenance.at("capture_sha256"), provenance::sha256_file(command.capture_file));
   EXPECT_EQ(p.provenance.at("tool"), "drivecal refit");
   EXPECT_NE(out.str().find("profile written"), std::string::npos);
 }
@@ -268,15 +268,6 @@ TEST_F(RefitCommandTest, RefusesToOverwriteTheCapture) {
   in >> content;
   EXPECT_EQ(content, "precious");
   EXPECT_NE(err.str().find("overwrite the capture"), std::string::npos) << err.str();
-}
-
-TEST(FileDigest, MatchesTheKnownSha256OfAbc) {
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("drivecal_sha_" + std::to_string(::getpid()) + ".txt");
-  std::ofstream(path, std::ios::binary) << "abc";
-  EXPECT_EQ(sha256_file(path), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-  std::filesystem::remove(path);
-  EXPECT_THROW(sha256_file(path), IoError);
 }
 
 }  // namespace

@@ -1,7 +1,5 @@
 #include "drivecal/machining/virtual_machining.hpp"
 
-#include <openssl/evp.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -19,6 +17,7 @@
 #include "drivecal/cutting/milling_force.hpp"
 #include "drivecal/nc/interpolator.hpp"
 #include "drivecal/process/process_block.hpp"
+#include "drivecal/provenance/provenance.hpp"
 
 namespace drivecal::machining {
 namespace {
@@ -39,35 +38,6 @@ constexpr double kMinXYSpeed_m_per_s = 1.0e-9;
 
 void require(bool ok, const std::string& field, const std::string& what) {
   if (!ok) throw InputError(field + " " + what, "machining options");
-}
-
-std::string sha256_hex(std::string_view text) {
-  const std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> context(EVP_MD_CTX_new(),
-                                                                        &EVP_MD_CTX_free);
-  std::array<unsigned char, EVP_MAX_MD_SIZE> digest{};
-  unsigned int length = 0;
-  if (!context || EVP_DigestInit_ex(context.get(), EVP_sha256(), nullptr) != 1 ||
-      EVP_DigestUpdate(context.get(), text.data(), text.size()) != 1 ||
-      EVP_DigestFinal_ex(context.get(), digest.data(), &length) != 1) {
-    throw IoError("OpenSSL could not compute the SHA-256 of the program", "program text");
-  }
-  std::string hex;
-  hex.reserve(2 * length);
-  for (unsigned int i = 0; i < length; ++i) {
-    char pair[3];
-    std::snprintf(pair, sizeof pair, "%02x", digest[i]);
-    hex += pair;
-  }
-  return hex;
-}
-
-std::string utc_now() {
-  const std::time_t now = std::time(nullptr);
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
-  return text;
 }
 
 // Line `line` (1-based) of the program text.
@@ -338,10 +308,10 @@ SimulationResult simulate(const nc::Program& program, std::string_view program_t
   auto& header = data.header;
   header.creator = "drivecal virtual";
   header.creator_version = kVersion;
-  header.created_utc = utc_now();
+  header.created_utc = provenance::utc_now_iso8601();
   header.program_name = program.source_name;
   header.program_text = std::string(program_text);
-  header.program_sha256 = sha256_hex(program_text);
+  header.program_sha256 = provenance::sha256_hex(program_text, "program text");
   header.tool = describe(tool);
   header.material = describe(material);
   header.stock.min_m = stock.min_m;

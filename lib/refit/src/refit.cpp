@@ -12,7 +12,7 @@
 #include "drivecal/compensator/profile_terms.hpp"
 #include "drivecal/core/error.hpp"
 #include "drivecal/core/version.hpp"
-#include "drivecal/refit/file_digest.hpp"
+#include "drivecal/provenance/provenance.hpp"
 
 namespace drivecal::refit {
 namespace {
@@ -149,15 +149,6 @@ nlohmann::json compensator_provenance(const compensator::CompensatorResult& c) {
           {"model_states", c.model_states},
           {"reduced_states", c.reduced_states},
           {"reduction_error_bound", c.reduction_error_bound}};
-}
-
-std::string utc_now() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return text;
 }
 
 // The noise PSD the compensator is designed with: the record's, else the documented floor.
@@ -394,9 +385,12 @@ RefitResult refit_capture(const capture::Capture& capture, const std::string& sh
     for (const auto& axis : result.axes) {
       if (!axis.ok()) failed[axis.axis] = axis.errors;
     }
-    p.provenance = {{"tool", "drivecal refit"}, {"version", kVersion},
-                    {"date_utc", utc_now()},    {"capture_file", capture.source},
-                    {"capture_sha256", sha256}, {"machine", capture.machine},
+    p.provenance = {{"tool", "drivecal refit"},
+                    {"version", kVersion},
+                    {"date_utc", provenance::utc_now_iso8601()},
+                    {"capture_file", capture.source},
+                    {"capture_sha256", sha256},
+                    {"machine", capture.machine},
                     {"failed_axes", failed}};
     p.validate("refit of " + capture.source);
     result.profile = std::move(p);
@@ -407,7 +401,7 @@ RefitResult refit_capture(const capture::Capture& capture, const std::string& sh
 RefitResult refit_capture(const std::filesystem::path& capture_file, const RefitOptions& options) {
   options.validate();
   const auto start = clock::now();
-  const std::string sha256 = sha256_file(capture_file);
+  const std::string sha256 = provenance::sha256_file(capture_file);
   const capture::Capture capture = capture::read_capture(capture_file);
   const double read_s = seconds_since(start);
   RefitResult result = refit_capture(capture, sha256, options);

@@ -1,0 +1,1 @@
+drivecal_test(provenance_test SOURCES provenance_test.cpp DEPS drivecal::provenance)

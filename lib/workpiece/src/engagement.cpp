@@ -42,6 +42,20 @@ constexpr double kMinEngagedDepth_m = 1e-6;
 constexpr double kMinTangentDepthCells = 0.5;
 // Feed directions shorter than this in XY are plunges.
 constexpr double kMinFeedXY = 1e-9;
+// Cut test (docs/workpiece.md, "Engagement", "Cut test"): a run of engaged bins counts only when
+// its bins hold at least one cell with material above the slice that the tool removes on its way
+// on, i.e. within r of the segment from the axis to axis + kCutLookaheadCells·x_f (the capsule of
+// the next cell of travel). A wall that an earlier pass left at the edge radius from this path
+// (cell centres beyond r from every point of it) lies in the ring but never in that capsule. The
+// look-ahead is the ring's reach beyond r: fresh material in front, a sub-cell feed step inside
+// r, then always has cells in the capsule (at the sides each row of cells crossing the edge
+// circle holds at least one), so the test keeps every run that the ring alone saw there.
+constexpr double kCutLookaheadCells = 1.0;
+// Cells must lie this far inside the capsule's radius (cells): the sweep decided with float
+// distances in its own frame that they are beyond r, so allow for rounding (5 µm at 0.25 mm).
+constexpr double kCutInsideCells = 0.02;
+// A run's cut cells are looked for in its bins and this many bins on either side.
+constexpr int kCutBinMargin = 1;
 
 double wrap_2pi(double a) {
   a = std::fmod(a, kTwoPi);
@@ -195,6 +209,8 @@ void HeightField::engagement(const cutting::Tool& tool, const Eigen::Vector3d& t
   cv::Mat rho = scratch_f_[2](local);  // distance from the axis
   cv::Mat phi = scratch_f_[3](local);  // φ = atan2(u, v) in [0, 2π)
   cv::Mat clamped = scratch_f_[4](local);
+  cv::Mat cut_d2 = scratch_f_[5](local);  // squared distance from the look-ahead capsule
+  cv::Mat cut_tmp = scratch_f_[6](local);
   cv::Mat ring = scratch_mask_[0](local);
   cv::Mat front = scratch_mask_[1](local);
   cv::Mat outer = scratch_mask_[2](local);
@@ -238,6 +254,15 @@ void HeightField::engagement(const cutting::Tool& tool, const Eigen::Vector3d& t
   cv::threshold(heights, clamped, pz + depth_m, 0.0, cv::THRESH_TRUNC);  // min(·, top)
   clamped.convertTo(clamped, CV_32F, 1.0, -low_m);
   cv::threshold(clamped, clamped, 0.0, 0.0, cv::THRESH_TOZERO);  // max(·, 0)
+  if (lateral) {
+    // d² = (u − clamp(u, 0, λ))² + v²: distance from the segment axis … axis + λ·x_f.
+    cv::threshold(u, cut_tmp, 0.0, 0.0, cv::THRESH_TOZERO);
+    cv::threshold(cut_tmp, cut_tmp, kCutLookaheadCells, 0.0, cv::THRESH_TRUNC);
+    cv::subtract(u, cut_tmp, cut_tmp);
+    cv::multiply(cut_tmp, cut_tmp, cut_d2);
+    cv::multiply(v, v, cut_tmp);
+    cv::add(cut_d2, cut_tmp, cut_d2);
+  }
   const float phi_ranges[2] = {0.0F, static_cast<float>(phi_range)};
   const float z_ranges[2] = {0.0F, static_cast<float>((n + 1) * dz)};
   const float* ranges_2d[2] = {phi_ranges, z_ranges};
@@ -260,6 +285,21 @@ void HeightField::engagement(const cutting::Tool& tool, const Eigen::Vector3d& t
     cv::compare(rho, r_group + ring_outer, outer, cv::CMP_LE);
     cv::bitwise_and(ring, outer, ring);
     cv::calcHist(images, 2, channels_2d, ring, scratch_hist_, 2, sizes_2d, ranges_2d);
+    if (lateral) {
+      // The ring cells that the tool removes on its way on (the cut test).
+      const double reach_cut = r_group - kCutInsideCells;
+      cv::compare(cut_d2, reach_cut * reach_cut, outer, cv::CMP_LE);
+      cv::bitwise_and(ring, outer, outer);
+      cv::calcHist(images, 2, channels_2d, outer, scratch_cut_hist_, 2, sizes_2d, ranges_2d);
+      for (int a = 0; a < bins; ++a) {
+        const float* h = scratch_cut_hist_.ptr<float>(a);
+        float acc = 0.0F;
+        for (int j = n - 1; j >= k; --j) {
+          acc += h[j + 1];
+          bin_cut_[static_cast<std::size_t>(a) * n + j] = acc;
+        }
+      }
+    }
     // Suffix sums over the height bins: ring cells of angular bin a with material above slice
     // j's centre, and all ring cells of the bin.
     for (int a = 0; a < bins; ++a) {
@@ -297,7 +337,12 @@ void HeightField::engagement(const cutting::Tool& tool, const Eigen::Vector3d& t
           const bool sliver =
               (runs[i][0] == 0 && r_cells * (1.0 - std::cos(e)) < kMinTangentDepthCells) ||
               (runs[i][1] == bins && r_cells * (1.0 + std::cos(b)) < kMinTangentDepthCells);
-          if (!sliver) runs[kept++] = runs[i];
+          // Cut test: material that the tool removes in the run's bins (or next to them).
+          float cut = 0.0F;
+          const int a0 = std::max(0, runs[i][0] - kCutBinMargin);
+          const int a1 = std::min(bins, runs[i][1] + kCutBinMargin);
+          for (int a = a0; a < a1; ++a) cut += bin_cut_[static_cast<std::size_t>(a) * n + j];
+          if (!sliver && cut > 0.0F) runs[kept++] = runs[i];
         }
         run_count = kept;
       }

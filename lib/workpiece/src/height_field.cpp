@@ -154,6 +154,7 @@ HeightField::HeightField(const Stock& stock, double resolution_m)
   heights_m_.setTo(static_cast<float>(stock_.max_m.z()));
   bin_material_.assign(detail::kMaxAngleBins * cutting::Engagement::kMaxSlices, 0.0F);
   bin_ring_.assign(detail::kMaxAngleBins, 0.0F);
+  bin_cut_.assign(detail::kMaxAngleBins * cutting::Engagement::kMaxSlices, 0.0F);
   bin_state_.assign(detail::kMaxAngleBins, 0);
 }
 
@@ -163,6 +164,7 @@ HeightField::HeightField(const HeightField& other)
       heights_m_(other.heights_m_.clone()),
       bin_material_(other.bin_material_),
       bin_ring_(other.bin_ring_),
+      bin_cut_(other.bin_cut_),
       bin_state_(other.bin_state_) {}
 
 HeightField& HeightField::operator=(const HeightField& other) {

@@ -96,8 +96,8 @@ class HeightField {
   mutable cv::Mat1f grid_x_, grid_y_, far_;
   mutable std::array<cv::Mat, 7> scratch_f_;
   mutable std::array<cv::Mat, 3> scratch_mask_;
-  mutable cv::Mat scratch_hist_;
-  mutable std::vector<float> bin_material_, bin_ring_;
+  mutable cv::Mat scratch_hist_, scratch_cut_hist_;
+  mutable std::vector<float> bin_material_, bin_ring_, bin_cut_;
   mutable std::vector<signed char> bin_state_;
 };
 

@@ -395,18 +395,9 @@ Capture validate(const Handle& file, const std::string& source, const ReadOption
 Capture CaptureReader::read(const std::filesystem::path& path) const {
   detail::ErrorSilencer silence;
   const std::string source = path.string();
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (!std::filesystem::exists(status)) throw IoError("does not exist", source);
-  if (std::filesystem::is_directory(status)) throw IoError("is a directory", source);
-  std::ifstream probe(path, std::ios::binary);
-  if (!probe) throw IoError(std::string("cannot be read: ") + std::strerror(errno), source);
-  probe.close();
-  if (H5Fis_hdf5(path.c_str()) <= 0) {
-    throw InputError("is not an HDF5 file", source,
-                     "a capture is an HDF5 file written by `drivecal capture`; this one is "
-                     "damaged or of another kind");
-  }
+  detail::require_hdf5_file(path,
+                            "a capture is an HDF5 file written by `drivecal capture`; this one is "
+                            "damaged or of another kind");
 
   std::vector<std::string> warnings;
   const auto heap = detail::GlobalHeapGuard::for_file(path);
@@ -426,6 +417,7 @@ Capture CaptureReader::read(const std::filesystem::path& path) const {
 
   // A file left marked "open for writing" by a writer killed outside SWMR mode: read a copy
   // in memory with the mark cleared (the file itself is not touched).
+  std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
   if (!ec && size > 0 && size <= options_.max_image_bytes) {
     std::vector<std::byte> image(size);

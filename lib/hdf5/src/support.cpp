@@ -1,8 +1,11 @@
 #include "drivecal/hdf5/support.hpp"
 
+#include <cerrno>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <memory>
+#include <system_error>
 #include <type_traits>
 
 #include "drivecal/core/error.hpp"
@@ -341,6 +344,18 @@ H5O_type_t object_type(hid_t group, const std::string& name) {
 
 bool has_link(hid_t group, const std::string& name) {
   return H5Lexists(group, name.c_str(), H5P_DEFAULT) > 0;
+}
+
+void require_hdf5_file(const std::filesystem::path& path, const std::string& hint) {
+  const std::string source = path.string();
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) throw IoError("does not exist", source);
+  if (std::filesystem::is_directory(status)) throw IoError("is a directory", source);
+  std::ifstream probe(path, std::ios::binary);
+  if (!probe) throw IoError(std::string("cannot be read: ") + std::strerror(errno), source);
+  probe.close();
+  if (H5Fis_hdf5(path.c_str()) <= 0) throw InputError("is not an HDF5 file", source, hint);
 }
 
 }  // namespace drivecal::hdf5

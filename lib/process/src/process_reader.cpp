@@ -280,17 +280,7 @@ class Reader {
 ProcessData read_process(const std::filesystem::path& path, const ReadOptions& options) {
   detail::ErrorSilencer silence;
   const std::string source = path.string();
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (!std::filesystem::exists(status)) throw IoError("does not exist", source);
-  if (std::filesystem::is_directory(status)) throw IoError("is a directory", source);
-  std::ifstream probe(path, std::ios::binary);
-  if (!probe) throw IoError(std::string("cannot be read: ") + std::strerror(errno), source);
-  probe.close();
-  if (H5Fis_hdf5(path.c_str()) <= 0) {
-    throw InputError("is not an HDF5 file", source,
-                     "a process file is an HDF5 file written by `drivecal virtual`");
-  }
+  detail::require_hdf5_file(path, "a process file is an HDF5 file written by `drivecal virtual`");
   const auto heap = detail::GlobalHeapGuard::for_file(path);
   Handle file = detail::file_handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
   if (!file) {

@@ -8,6 +8,7 @@
 #include <hdf5.h>
 
 #include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -131,5 +132,10 @@ OpenedAttribute open_single(hid_t obj, std::string_view name, const std::string&
 // found the file's global heap intact).
 std::string read_string_value(const OpenedAttribute& a, std::string_view name,
                               const std::string& where, const GlobalHeapGuard& heap);
+
+// Checks that `path` is an existing, readable HDF5 file before libhdf5 opens it: IoError
+// ("does not exist", "is a directory", "cannot be read: ...") or InputError ("is not an HDF5
+// file", with `hint` saying what the file should be), each naming the path.
+void require_hdf5_file(const std::filesystem::path& path, const std::string& hint);
 
 }  // namespace drivecal::hdf5

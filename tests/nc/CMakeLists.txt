@@ -1,1 +1,2 @@
-drivecal_test(nc_test SOURCES program_test.cpp interpolator_test.cpp allocation_counter.cpp DEPS drivecal::nc)
+drivecal_test(nc_test SOURCES program_test.cpp interpolator_test.cpp
+  DEPS drivecal::nc drivecal_allocation_counter)

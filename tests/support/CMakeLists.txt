@@ -12,3 +12,11 @@ if(TARGET virtual-tnc)
                              PRIVATE DRIVECAL_VIRTUAL_TNC_EXECUTABLE="$<TARGET_FILE:virtual-tnc>")
   add_dependencies(drivecal_test_support virtual-tnc)
 endif()
+
+# The replaced global operator new that counts heap allocations (allocation_counter.hpp), for
+# tests of real-time paths. An object library, so that the replacement is linked into the test
+# binary itself.
+add_library(drivecal_allocation_counter OBJECT allocation_counter.cpp)
+target_include_directories(drivecal_allocation_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(drivecal_allocation_counter PRIVATE drivecal_warnings)
+target_compile_features(drivecal_allocation_counter PUBLIC cxx_std_20)

@@ -11,6 +11,7 @@
 #include "drivecal/core/version.hpp"
 #include "drivecal/machining/virtual_command.hpp"
 #include "drivecal/refit/refit_command.hpp"
+#include "drivecal/runreport/report_command.hpp"
 
 namespace {
 
@@ -156,6 +157,23 @@ int main(int argc, char** argv) {
       "nominal time between process states, ms (default 5)");
   virtual_cmd->add_flag("-q,--quiet", virt.quiet, "no summary");
 
+  drivecal::runreport::ReportCommand report;
+  auto* report_cmd = app.add_subcommand(
+      "report", "plot a drivecal-monitor run log: measured vs virtual load, override, events");
+  report_cmd->add_option("RUN", report.run_file, "run log of drivecal-monitor (HDF5)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  report_cmd
+      ->add_option("-o,--output", report.output_directory,
+                   "directory for the plots (PNG) and index.md")
+      ->required();
+  report_cmd->add_option("--csv", report.csv_file, "also write the per-block summary as CSV");
+  report_cmd->add_option("--width", report.options.width_px, "plot width, pixels")
+      ->capture_default_str();
+  report_cmd->add_option("--height", report.options.height_px, "plot height, pixels")
+      ->capture_default_str();
+  report_cmd->add_flag("-q,--quiet", report.quiet, "no list of the files written");
+
   std::string inspect_file;
   auto* inspect = app.add_subcommand("inspect", "show what a capture file holds");
   inspect->add_option("FILE", inspect_file, "capture file")->required();
@@ -175,6 +193,7 @@ int main(int argc, char** argv) {
       return drivecal::refit::run_refit_command(refit, std::cout, std::cerr);
     }
     if (*virtual_cmd) return drivecal::machining::run_virtual_command(virt, std::cout, std::cerr);
+    if (*report_cmd) return drivecal::runreport::run_report_command(report, std::cout, std::cerr);
     if (*inspect) {
       drivecal::acquire::inspect_capture(inspect_file, std::cout);
       return 0;

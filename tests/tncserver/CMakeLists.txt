@@ -10,6 +10,7 @@ drivecal_test(tncserver_test
     operator_console_test.cpp
     tables_test.cpp
     cutting_test.cpp
+    spindle_angle_test.cpp
   DEPS drivecal::tncserver)
 target_include_directories(tncserver_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 

@@ -19,6 +19,7 @@ constexpr double kCurrentFactor = 1e-4;     // 0.1 mA
 constexpr double kForceFactor = 1e-3;       // 1 mN
 constexpr double kPlcFactor = 1.0;          // raw operand value
 constexpr double kTorqueFactor = 1e-4;      // 0.1 mN·m
+constexpr double kAngleFactor = 1e-4;       // 0.0001 degree
 
 constexpr std::uint16_t kPlcChannel = 7;
 
@@ -30,13 +31,14 @@ std::vector<ScopeChannelSpec> build_channels() {
   using R = RingSignal;
   const std::monostate none;
   std::vector<ScopeChannelSpec> channels;
-  channels.push_back(
-      {0,
-       "s ist",
-       ChannelType::kAxes,
-       kScopeBaseIntervalUs,
-       {"X", "Y", "Z"},
-       {spec(R::kPositionX, "mm"), spec(R::kPositionY, "mm"), spec(R::kPositionZ, "mm")}});
+  // Label 4 S: the spindle's measured angle (encoder), as the 5-label channels place the spindle.
+  channels.push_back({0,
+                      "s ist",
+                      ChannelType::kAxes,
+                      kScopeBaseIntervalUs,
+                      {"X", "Y", "Z", "-", "S"},
+                      {spec(R::kPositionX, "mm"), spec(R::kPositionY, "mm"),
+                       spec(R::kPositionZ, "mm"), none, spec(R::kSpindleAngle, "deg")}});
   channels.push_back(
       {1,
        "s soll",
@@ -145,6 +147,8 @@ double ring_factor(RingSignal signal) noexcept {
       return kForceFactor;
     case R::kCuttingTorque:
       return kTorqueFactor;
+    case R::kSpindleAngle:
+      return kAngleFactor;
     case R::kPlcBlockNumber:
     case R::kPlcFeedOverride:
     case R::kPlcSpindleOverride:

@@ -92,6 +92,7 @@ ScopeFrame make_scope_frame(const sim::Signals& s, const std::array<double, 3>& 
   set(R::kDynamometerY, s.cutting.dynamometer_N[1]);
   set(R::kDynamometerZ, s.cutting.dynamometer_N[2]);
   set(R::kCuttingTorque, s.cutting.torque_Nm);
+  set(R::kSpindleAngle, s.spindle.angle_rad * (180.0 / std::numbers::pi));
   f[static_cast<std::size_t>(R::kPlcBlockNumber)] =
       static_cast<std::int32_t>(std::clamp<long>(s.block_number, INT32_MIN, INT32_MAX));
   auto word = [&](std::size_t i) -> std::int32_t {

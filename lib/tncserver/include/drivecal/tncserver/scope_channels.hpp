@@ -5,7 +5,9 @@
 // this header names those ring signals and maps the channels R_OC lists onto them.
 //
 //   ch  name      type  labels       signal                           unit     factor
-//   0   s ist     1     X Y Z        measured axis position           mm       1e-4
+//   0   s ist     1     X Y Z - S    measured axis position           mm       1e-4
+//                                    S: measured spindle angle        deg      1e-4
+//                                    (encoder, in [0, 360))
 //   1   s soll    1     X Y Z        interpolator setpoint            mm       1e-4
 //   2   v ist     1     X Y Z - S    axis feed rate (from the motor   mm/min   1e-3
 //                                    encoder and the screw lead);
@@ -72,6 +74,7 @@ enum class RingSignal : std::uint8_t {
   kDynamometerY,
   kDynamometerZ,
   kCuttingTorque,  // cutting: true spindle torque of the cut
+  kSpindleAngle,   // measured spindle angle (encoder), degrees in [0, 360)
   kCount
 };
 inline constexpr std::size_t kRingSignalCount = static_cast<std::size_t>(RingSignal::kCount);

@@ -183,6 +183,17 @@ AxisProfile read_axis(const JsonFields& object, const ReadOptions& options) {
   return a;
 }
 
+SpindleProfile read_spindle(const JsonFields& object, const ReadOptions& options) {
+  if (options.reject_unknown_fields) {
+    object.reject_unknown({"torque_constant_Nm_per_A", "inertia_kgm2", "friction"});
+  }
+  SpindleProfile s;
+  s.torque_constant_Nm_per_A = any_number(object, "torque_constant_Nm_per_A");
+  s.inertia_kgm2 = optional_number(object, "inertia_kgm2");
+  s.friction = optional_friction(object, "friction", options);
+  return s;
+}
+
 ordered_json matrix_to_json(const Eigen::MatrixXd& m) {
   ordered_json rows = ordered_json::array();
   for (Eigen::Index i = 0; i < m.rows(); ++i) {
@@ -284,7 +295,8 @@ Profile profile_from_json(const nlohmann::json& document, const std::string& sou
          version > kFormatVersion ? "the profile was written by a newer drivecal" : "");
   }
   if (options.reject_unknown_fields) {
-    root.reject_unknown({"format", "format_version", "sample_rate_hz", "axes", "provenance"});
+    root.reject_unknown(
+        {"format", "format_version", "sample_rate_hz", "axes", "spindle", "provenance"});
   }
   Profile p;
   p.sample_rate_hz = any_number(root, "sample_rate_hz");
@@ -292,6 +304,7 @@ Profile profile_from_json(const nlohmann::json& document, const std::string& sou
   for (const auto& item : axes.json().items()) {
     p.axes.emplace(item.key(), read_axis(axes.object(item.key()), options));
   }
+  if (const auto spindle = root.object_if("spindle")) p.spindle = read_spindle(*spindle, options);
   p.provenance = read_provenance(root);
   p.validate(source);
   return p;
@@ -328,6 +341,14 @@ nlohmann::ordered_json profile_to_json(const Profile& profile) {
   ordered_json axes = ordered_json::object();
   for (const auto& [name, axis] : profile.axes) axes[name] = axis_to_json(axis);
   j["axes"] = std::move(axes);
+  if (profile.spindle) {
+    ordered_json spindle = ordered_json::object();
+    spindle["torque_constant_Nm_per_A"] = profile.spindle->torque_constant_Nm_per_A;
+    if (profile.spindle->inertia_kgm2) spindle["inertia_kgm2"] = *profile.spindle->inertia_kgm2;
+    if (profile.spindle->friction)
+      spindle["friction"] = friction_to_json(*profile.spindle->friction);
+    j["spindle"] = std::move(spindle);
+  }
   if (!profile.provenance.empty()) j["provenance"] = ordered_json(profile.provenance);
   return j;
 }

@@ -181,6 +181,14 @@ void Profile::validate(const std::string& source) const {
     check.require(!name.empty(), "axes", "an axis has an empty name");
     validate_axis(check, axis, sample_rate_hz, "axes." + name);
   }
+  if (spindle) {
+    check.positive(spindle->torque_constant_Nm_per_A, "spindle.torque_constant_Nm_per_A",
+                   kMaxDatasheetValue);
+    if (spindle->inertia_kgm2) {
+      check.positive(*spindle->inertia_kgm2, "spindle.inertia_kgm2", kMaxInertiaKgm2);
+    }
+    if (spindle->friction) check.friction(*spindle->friction, "spindle.friction");
+  }
   check.require(provenance.is_object(), "provenance", "expected a JSON object");
 }
 

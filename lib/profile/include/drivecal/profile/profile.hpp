@@ -105,9 +105,20 @@ struct AxisProfile {
   physics::DirectionalLuGreParameters directional_friction() const;
 };
 
+// The spindle drive (extension "spindle", optional; docs/profile-format.md): what the runtime needs
+// for the spindle torque T_s = K_t,s·i_s − J_s·dω/dt − T_f,s(ω) (docs/estimation.md, "Spindle").
+// Format version 1 has no spindle section in the contract; a profile without it gives no spindle
+// torque unless the runtime is told the values (drivecal-monitor --spindle-torque-constant).
+struct SpindleProfile {
+  double torque_constant_Nm_per_A = 0.0;             // K_t,s > 0 (datasheet)
+  std::optional<double> inertia_kgm2;                // J_s > 0: rotor, spindle, holder and tool
+  std::optional<physics::LuGreParameters> friction;  // bearing friction (LuGre)
+};
+
 struct Profile {
   double sample_rate_hz = 10000.0;          // contract: the runtime's sample rate, in [1 Hz, 1 MHz]
   std::map<std::string, AxisProfile> axes;  // contract: at least one axis, by name ("X", ...)
+  std::optional<SpindleProfile> spindle;    // extension: the spindle drive (absent: unknown)
   // Free JSON object (extension): tool version, input file and its hash, date, ...
   nlohmann::json provenance = nlohmann::json::object();
 

@@ -16,6 +16,8 @@ drivecal_module(compensator
     src/kalman_design.cpp
     src/bandwidth.cpp
     src/noise_gain.cpp
+    src/output_filter.cpp
+    src/measured_validation.cpp
     src/compensator_design.cpp
     src/profile_terms.cpp
   PUBLIC_DEPS drivecal::core drivecal::modal drivecal::profile Eigen3::Eigen

@@ -9,6 +9,8 @@ if(TARGET drivecal_compensator)
       dare_test.cpp
       kalman_design_test.cpp
       bandwidth_test.cpp
+      output_filter_test.cpp
+      measured_validation_test.cpp
       compensator_design_test.cpp
       simulated_machine_test.cpp
     DEPS drivecal::compensator drivecal::sim drivecal::modal drivecal::frf)

@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <iostream>
 
 #include "drivecal/compensator/frequency_response.hpp"
 #include "drivecal/compensator/modal_realisation.hpp"
@@ -63,20 +64,80 @@ TEST(DesignCompensator, RespectsTheNoiseLimit) {
 }
 
 TEST(DesignCompensator, TheNoiseLimitBindsAtTheOptimum) {
-  // Bandwidth grows with the process noise here, so the best design sits at the limit.
+  // Bandwidth grows with the process noise almost up to the limit here, so the best design sits
+  // at it or just below (where more process noise would lift |C·G| out of the design band).
   const CompensatorResult& r = seed_like_result();
-  EXPECT_GT(r.noise_rms_gain, 0.97 * CompensatorOptions{}.max_noise_rms_gain);
+  EXPECT_GT(r.noise_rms_gain, 0.95 * CompensatorOptions{}.max_noise_rms_gain);
+}
+
+TEST(DesignCompensator, TheBandLimitOfTheEstimateBuysBandwidthAtTheSameNoise) {
+  // Without (F1) the random-walk estimate spends most of its noise above the bandwidth.
+  CompensatorOptions plain;
+  plain.output_filter.enabled = false;
+  const CompensatorResult k = design_compensator(testing::seed_like_model(), kNoisePsd, plain);
+  const CompensatorResult& r = seed_like_result();
+  std::cout << "seed-like axis: " << k.bandwidth_hz << " Hz without the band limit, "
+            << r.bandwidth_hz << " Hz with it (f_c " << r.output_filter_corner_hz << " Hz, Q "
+            << r.output_filter_quality << ")\n";
+  EXPECT_EQ(k.output_filter_corner_hz, 0.0);
+  EXPECT_EQ(k.compensator.states(), k.design.compensator.states());
+  EXPECT_LE(k.noise_rms_gain, plain.max_noise_rms_gain);
+  EXPECT_GT(r.bandwidth_hz, k.bandwidth_hz + 20.0);
+  EXPECT_EQ(r.compensator.states(), r.design.compensator.states() + 4);
+  EXPECT_GT(r.output_filter_corner_hz, r.bandwidth_hz);
+}
+
+TEST(DesignCompensator, KeepsTheDesignMarginInsideTheBand) {
+  const CompensatorResult& r = seed_like_result();
+  const modal::ModalModel model = testing::seed_like_model();
+  const TransferEvaluator c(r.compensator);
+  const double inner =
+      CompensatorOptions{}.bandwidth.tolerance - CompensatorOptions{}.design_margin;
+  for (double f = 0.1; f < r.design_bandwidth_hz; f *= 1.01) {
+    ASSERT_LE(std::abs(std::abs(c.frequency_response(f) * model.evaluate(f)) - 1.0), inner) << f;
+  }
+  EXPECT_GE(r.bandwidth_hz, r.design_bandwidth_hz);
+}
+
+TEST(DesignCompensator, ClaimsBandwidthOnlyUpToTheModelsBand) {
+  CompensatorOptions options;
+  options.model_band_max_hz = 200.0;
+  const CompensatorResult r = design_compensator(testing::seed_like_model(), kNoisePsd, options);
+  EXPECT_EQ(r.bandwidth_limit_hz, 200.0);
+  EXPECT_EQ(r.bandwidth_hz, 200.0);
+  EXPECT_TRUE(r.bandwidth_at_limit);
+  EXPECT_NE(r.brief_report().find("not claimed beyond"), std::string::npos) << r.brief_report();
+  // The claim is limited, the design is not: the same compensator as without the limit.
+  const CompensatorResult& free = seed_like_result();
+  EXPECT_EQ(r.process_noise_Nm2, free.process_noise_Nm2);
+  EXPECT_EQ(r.output_filter_corner_hz, free.output_filter_corner_hz);
+  EXPECT_EQ(r.extrapolated_bandwidth_hz, free.bandwidth_hz);
+  EXPECT_FALSE(free.bandwidth_at_limit);
+  EXPECT_EQ(free.bandwidth_limit_hz, 5000.0);
+  EXPECT_EQ(free.extrapolated_bandwidth_hz, free.bandwidth_hz);
+  // A modal fit's band is the limit of the overload for fits.
+  modal::ModalFitResult fit;
+  fit.model = testing::seed_like_model();
+  fit.summary.band_max_hz = 220.0;
+  const CompensatorResult f = design_compensator(fit, kNoisePsd);
+  EXPECT_EQ(f.bandwidth_limit_hz, 220.0);
+  EXPECT_EQ(f.bandwidth_hz, 220.0);
+  EXPECT_EQ(design_compensator(fit, kNoisePsd, options).bandwidth_limit_hz, 200.0);
 }
 
 TEST(DesignCompensator, MeasurementNoiseIsThePsdTimesTheNyquistBand) {
   const CompensatorResult& r = seed_like_result();
   EXPECT_DOUBLE_EQ(r.measurement_noise_Nm2, kNoisePsd * 5000.0);
-  // Only q/r shapes the gain: ten times the noise gives the same compensator.
+  // Only q/r shapes the gain: ten times the noise gives the same compensator, up to the tuning's
+  // convergence (the bandwidth criterion jumps where a ripple of |C·G| touches the band's edge, so
+  // rounding-level differences can steer the local search to a neighbouring point).
   const CompensatorResult louder = design_compensator(testing::seed_like_model(), 10.0 * kNoisePsd);
   EXPECT_NEAR(louder.process_noise_Nm2 / louder.measurement_noise_Nm2,
               r.process_noise_Nm2 / r.measurement_noise_Nm2,
-              1e-6 * r.process_noise_Nm2 / r.measurement_noise_Nm2);
-  EXPECT_NEAR(louder.bandwidth_hz, r.bandwidth_hz, 1e-3 * r.bandwidth_hz);
+              0.05 * r.process_noise_Nm2 / r.measurement_noise_Nm2);
+  EXPECT_NEAR(louder.bandwidth_hz, r.bandwidth_hz, 5e-3 * r.bandwidth_hz);
+  EXPECT_NEAR(louder.output_filter_corner_hz, r.output_filter_corner_hz,
+              0.05 * r.output_filter_corner_hz);
 }
 
 TEST(DesignCompensator, IsDeterministic) {
@@ -178,6 +239,20 @@ TEST(CompensatorOptions, ValidationNamesTheViolatedField) {
   EXPECT_THROW(options.validate(), InputError);
   options = {};
   options.bandwidth.tolerance = 2.0;
+  EXPECT_THROW(options.validate(), InputError);
+  options = {};
+  options.design_margin = 0.1;  // no band left
+  try {
+    options.validate();
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where(), "CompensatorOptions.design_margin");
+  }
+  options = {};
+  options.model_band_max_hz = 0.0;
+  EXPECT_THROW(options.validate(), InputError);
+  options = {};
+  options.output_filter.qualities = {5.0};
   EXPECT_THROW(options.validate(), InputError);
 }
 

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include "drivecal/core/error.hpp"
 #include "drivecal/sim/disturbance_frf.hpp"
@@ -136,9 +138,13 @@ TEST(ModalFit, RemovesTheExponentialWindowsDamping) {
     EXPECT_NEAR(m.identified_damping_ratio, m.mode.damping_ratio + 1.0 / (w * tau_s),
                 0.02 * m.identified_damping_ratio);
   }
-  // Not told about the window, the fit reports the windowed damping.
+  // Not told about the window, the fit reports the windowed damping. Its data then start at
+  // G(1/τ + jω) ≠ 1 while G(0) = 1 is imposed: the fit needs a term at the band's lowest lines to
+  // join the two, which the default bounds (RefinementOptions::term_band_factor_low) forbid.
   data.exponential_window_tau_s = 0;
-  const ModalFitResult blind = fit_modal_model(data);
+  ModalFitOptions blind_options;
+  blind_options.refinement.term_band_factor_low = 1.0;
+  const ModalFitResult blind = fit_modal_model(data, blind_options);
   for (const Mode& t : truth.modes) {
     const Mode* m = nearest(blind.model, t.frequency_hz);
     ASSERT_NE(m, nullptr);
@@ -220,6 +226,54 @@ TEST(ModalFit, FindsNoModeInASmoothServoResponse) {
       const std::complex<double> h = g.evaluate_s({0.0, kTwoPi * f});
       EXPECT_LT(std::abs(r.model.evaluate(f) - h), 0.03 * std::abs(h)) << f << " Hz";
     }
+  }
+}
+
+// The last structural mode of a feed drive is often heavily damped (ζ ≈ 0.2–0.3) and lies near the
+// top of the coherent band, where the stabilisation diagram does not stabilise it. It must still
+// be fitted as one term: not dropped, and not emulated by two near-equal damped pairs with large
+// residues of opposite sign (which fit the noise and extrapolate wildly above the band).
+TEST(ModalFit, FitsAHeavilyDampedModeAtTheTopOfTheBandAsOneTerm) {
+  test::PoleZeroSystem g = test::seed_paper_system();
+  g.add_pole_pair(250.0, 0.22);
+  g.set_static_gain(1.0);
+  for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+    test::NoiseModel noise;
+    noise.output_noise_psd = 5e-5;
+    noise.seed = seed;
+    const frf::FrfData data =
+        test::make_frf([&](auto s) { return g.evaluate_s(s); }, kImpulseLineSpacing_hz, 300.0,
+                       kImpulseLineSpacing_hz, noise, kImpulseWindowTau_s);
+    const ModalFitResult r = fit_modal_model(data);
+    const std::string what = "seed " + std::to_string(seed) + "\n" + r.summary.brief_report();
+    std::vector<Mode> terms = r.model.modes;
+    terms.insert(terms.end(), r.model.damped_pairs.begin(), r.model.damped_pairs.end());
+    int near_250 = 0;
+    for (const Mode& m : terms) {
+      if (std::abs(m.frequency_hz - 250.0) > 0.05 * 250.0) continue;
+      ++near_250;
+      EXPECT_NEAR(m.damping_ratio, 0.22, 0.25 * 0.22) << what;
+    }
+    EXPECT_EQ(near_250, 1) << what;
+    for (const Mode& p : r.model.damped_pairs) {
+      for (const Mode& q : r.model.damped_pairs) {
+        if (&p == &q) continue;
+        const std::complex<double> s(0.0, std::sqrt(p.omega_rad_per_s() * q.omega_rad_per_s()));
+        const bool close =
+            std::abs(p.frequency_hz - q.frequency_hz) <
+            std::max(p.damping_ratio * p.frequency_hz, q.damping_ratio * q.frequency_hz);
+        EXPECT_FALSE(close && std::abs(p.evaluate_s(s) + q.evaluate_s(s)) <
+                                  0.5 * (std::abs(p.evaluate_s(s)) + std::abs(q.evaluate_s(s))))
+            << "cancelling couple at " << p.frequency_hz << " and " << q.frequency_hz << " Hz, "
+            << what;
+      }
+    }
+    for (double f = 1.0; f <= 260.0; f *= 1.02) {
+      const double truth = std::abs(g.evaluate_s({0.0, kTwoPi * f}));
+      EXPECT_LT(std::abs(std::abs(r.model.evaluate(f)) / truth - 1.0), 0.03)
+          << f << " Hz, " << what;
+    }
+    EXPECT_LE(r.summary.above_band_peak_ratio, 1.0 + 1e-9) << what;
   }
 }
 

@@ -78,7 +78,32 @@ TEST(ModalRefinement, KeepsEveryDampingPositive) {
     EXPECT_GT(m.damping_ratio, 0.0);
     EXPECT_LE(m.damping_ratio, 0.3);
   }
-  for (const Mode& m : r.model.damped_pairs) EXPECT_GE(m.damping_ratio, 0.3);
+  for (const Mode& m : r.model.damped_pairs) {
+    EXPECT_GE(m.damping_ratio, RefinementOptions{}.min_pair_damping);
+    EXPECT_LE(m.damping_ratio, RefinementOptions{}.max_pair_damping);
+  }
+}
+
+TEST(ModalRefinement, KeepsNonModalTermsClearOfTheBandsLowestLinesAndComplex) {
+  // Starts at the band's first line and an overdamped pair (whose slow pole would lie far below
+  // its ω): the refined terms obey [3·f_min, 10·f_max] and ζ ≤ 1, so both poles of every pair are
+  // inside the bounds.
+  const test::PoleZeroSystem g = test::seed_paper_system();
+  const WeightedFrf data = make_weighted_frf(
+      test::make_frf([&](auto s) { return g.evaluate_s(s); }, 1.0, 400.0, 1.0), {});
+  ModalModel poles = g.to_modal();
+  poles.real_poles.push_back({1.0, 0.0});
+  poles.damped_pairs.push_back({2.0, 3.0, 0.0, 0.0});
+  const RefinementOptions o;
+  const ModalModel start = fit_residues(data, poles, {}).model;
+  const RefinementResult r = refine_modal_model(data, start, {}, o, 0.3);
+  const double lowest_hz = data.band_min_hz / o.term_band_factor_low;
+  for (const Mode& m : r.model.damped_pairs) {
+    EXPECT_GE(m.frequency_hz, lowest_hz * (1 - 1e-9));
+    EXPECT_LE(m.damping_ratio, 1.0);
+  }
+  for (const RealPole& p : r.model.real_poles) EXPECT_GE(p.frequency_hz, lowest_hz * (1 - 1e-9));
+  EXPECT_NEAR(lowest_hz, 3.0, 1e-12);
 }
 
 TEST(ModalRefinement, DisabledReturnsTheStartAndItsCost) {

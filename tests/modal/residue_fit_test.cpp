@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iostream>
 
 #include "drivecal/core/error.hpp"
 #include "frf_test_support.hpp"
@@ -83,6 +85,56 @@ TEST(ResidueFit, WeightedCostOfTheTruthIsZero) {
   ModalModel off = m;
   off.direct_term += 0.1;
   EXPECT_GT(weighted_cost(data_of(m), off), 1.0);
+}
+
+TEST(ResidueFit, ThePriorCostsTheSquaredNormalisedResidues) {
+  const ModalModel m = truth();
+  WeightedFrf data = data_of(m);
+  EXPECT_EQ(prior_cost(data, m), 0.0);
+  data.residue_prior_weight = 0.5;
+  data.direct_term_prior_weight = 2.0;
+  double sum = 0;
+  for (const Mode& k : m.modes) {
+    const double w = k.omega_rad_per_s();
+    sum += std::pow(k.residue / (w * w), 2) + std::pow(k.residue_s / w, 2);
+  }
+  const double w = m.damped_pairs[0].omega_rad_per_s();
+  sum += std::pow(m.damped_pairs[0].residue / (w * w), 2) +
+         std::pow(m.damped_pairs[0].residue_s / w, 2);
+  sum += std::pow(m.real_poles[0].residue / m.real_poles[0].rate_rad_per_s(), 2);
+  const double expected = 0.5 * (0.25 * sum + 4.0 * m.direct_term * m.direct_term);
+  EXPECT_NEAR(prior_cost(data, m), expected, 1e-12 * expected);
+  EXPECT_NEAR(weighted_cost(data, m), expected, 1e-9 * expected);  // the data part is exact
+}
+
+TEST(ResidueFit, ThePriorTamesACancellingCoupleOfNearEqualPoles) {
+  // Noisy data of one damped pair fitted with two near-equal ones: the data hardly distinguish
+  // them, so least squares alone lets their residues grow huge with opposite signs (the
+  // ill-conditioned fits of noise that extrapolate wildly); the prior bounds them.
+  const ModalModel m = truth();
+  test::NoiseModel noise;
+  noise.output_noise_psd = 1e-3;
+  WeightedFrf data = make_weighted_frf(
+      test::make_frf([&](auto s) { return m.evaluate_s(s); }, 1.0, 400.0, 1.0, noise), {});
+  ModalModel poles = m;
+  poles.damped_pairs.push_back({22.05, 0.95, 0.0, 0.0});
+  const auto couple = [](const ModalModel& fit) {
+    double size = 0;
+    for (const Mode& p : fit.damped_pairs) {
+      const double w = p.omega_rad_per_s();
+      size = std::max({size, std::abs(p.residue) / (w * w), std::abs(p.residue_s) / w});
+    }
+    return size;
+  };
+  const double without = couple(fit_residues(data, poles, {}).model);
+  const double s = std::sqrt(2.0 * fit_residues(data, poles, {}).cost / (2.0 * data.size()));
+  data.residue_prior_weight = data.direct_term_prior_weight =
+      s / ResidueOptions{}.residue_prior_std;
+  const double with = couple(fit_residues(data, poles, {}).model);
+  std::cout << "largest normalised residue of the couple: " << without << " without the prior, "
+            << with << " with it\n";
+  EXPECT_GT(without, 200.0);
+  EXPECT_LT(with, 0.1 * without);
 }
 
 TEST(ResidueFit, RejectsTwoEqualPoles) {

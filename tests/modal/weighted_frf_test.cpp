@@ -24,8 +24,32 @@ frf::FrfData ramp_data() {
 TEST(WeightedFrf, EndsTheAutomaticBandWhereTheCoherenceIsLost) {
   const WeightedFrf w = make_weighted_frf(ramp_data(), {});
   EXPECT_EQ(w.band_min_hz, 1.0);
-  // The 5-line average is 0.61 at 60 Hz, 0.44 at 61 Hz.
+  // The median over f/1.1 … 1.1 f is 0.525 at 60 Hz (6 lines of 0.95, 6 of 0.1), 0.1 at 61 Hz.
   EXPECT_EQ(w.band_max_hz, 60.0);
+}
+
+TEST(WeightedFrf, ChanceLinesOfHighCoherenceInTheNoiseDoNotExtendTheBand) {
+  // Above the lost band a few lines of pure noise reach γ² ≥ 0.5 by chance (few averages): a
+  // short average there is not data. The band ends where the coherence is lost first.
+  frf::FrfData d = ramp_data();
+  for (int i = 100; i <= 400; ++i) {
+    d.frequency_hz.push_back(i + 1);
+    d.h1.push_back({0.01, 0.0});
+    d.h2.push_back({0.01, 0.0});
+    d.coherence.push_back(i >= 200 && i < 206 ? 0.9 : 0.1);
+  }
+  const WeightedFrf w = make_weighted_frf(d, {});
+  EXPECT_EQ(w.band_max_hz, 60.0);
+}
+
+TEST(WeightedFrf, AnAntiResonanceDipOfLowCoherenceDoesNotEndTheBand) {
+  // Where |G| dips the noise takes over the coherence over a few lines only: the median over ±10 %
+  // of the frequency stays high.
+  frf::FrfData d = ramp_data();
+  for (int i = 39; i <= 42; ++i) d.coherence[static_cast<std::size_t>(i)] = 0.2;  // 40–43 Hz
+  const WeightedFrf w = make_weighted_frf(d, {});
+  EXPECT_EQ(w.band_max_hz, 60.0);
+  EXPECT_EQ(w.band_min_hz, 1.0);
 }
 
 TEST(WeightedFrf, HonoursAnExplicitBand) {

@@ -129,6 +129,28 @@ TEST(RefitIndependentPlant, SummaryTableNamesEveryAxisAndItsBandwidth) {
   EXPECT_NE(table.find("Hz compensated"), std::string::npos) << table;
 }
 
+TEST(RefitIndependentPlant, WritesTheMeasuredValidationIntoTheProfileAndTheSummary) {
+  const RefitResult& r = fixture().result;
+  const nlohmann::ordered_json document = profile_document(r);
+  for (const std::string axis : {"X", "Y"}) {
+    SCOPED_TRACE(axis);
+    const AxisRefit& a = axis_result(axis);
+    ASSERT_TRUE(a.compensator && a.compensator->measured);
+    const auto& v = document.at("axes").at(axis).at("validation");
+    EXPECT_EQ(v.at("bandwidth_hz").get<double>(), a.compensator->bandwidth_hz);
+    EXPECT_EQ(v.at("measured_bandwidth_hz").get<double>(), a.compensator->measured->bandwidth_hz);
+    EXPECT_EQ(v.at("measured_band_max_hz").get<double>(), a.compensator->measured->reliable_max_hz);
+    EXPECT_GT(a.compensator->measured->reliable_max_hz, 100.0);
+    EXPECT_LE(a.compensator->measured->bandwidth_hz, a.compensator->measured->reliable_max_hz);
+  }
+  // The document with its extension fields is a valid profile for the shared reader.
+  const profile::Profile back =
+      profile::profile_from_json(nlohmann::json::parse(document.dump()), "refit document");
+  EXPECT_EQ(back.axes.size(), 2u);
+  const std::string table = r.summary_table();
+  EXPECT_NE(table.find("Hz on the measured FRF (coherent to"), std::string::npos) << table;
+}
+
 // ---- bad and incomplete captures ------------------------------------------------------------
 
 TEST(RefitCapture, AnAxisWithoutImpulseRunFailsAloneAndNamesWhatIsMissing) {

@@ -8,9 +8,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "drivecal/compensator/bandwidth.hpp"
 #include "drivecal/profile/profile_io.hpp"
@@ -34,6 +37,87 @@ fs::path scenario_directory(const std::string& name) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
+}
+
+// The compensator (issue 3 §4) of the X axis of a refit profile against the simulated machine's
+// true disturbance FRF. The profile claims validation.bandwidth_hz on the fitted model (contract)
+// and, as extension fields, the bandwidth on the measured FRF where its coherence is good
+// (docs/compensator.md, "Validation on the measured FRF"). The claim that matters is the lower of
+// the two: it must not over-claim what the machine gets, in any run; and where the fit is good it
+// must reach the target.
+void check_compensator(const fs::path& profile_file, const std::string& name) {
+  SCOPED_TRACE(name);
+  const auto profile = profile::read_profile_file(profile_file.string());
+  const auto& x = profile.axis("X");
+  const auto machine = sim::default_machine();
+  const auto response = [&](double f) {
+    return x.compensator.frequency_response(f) * sim::disturbance_frf(machine, 0, f);
+  };
+  const double true_bw = compensator::bandwidth_hz(response, 0.5 * profile.sample_rate_hz);
+  std::ifstream file(profile_file);
+  const auto document = nlohmann::json::parse(file);
+  const auto& validation = document.at("axes").at("X").at("validation");
+  ASSERT_TRUE(validation.contains("measured_bandwidth_hz")) << validation.dump();
+  const double model_bw = x.validation.bandwidth_hz;
+  const double measured_bw = validation.at("measured_bandwidth_hz").get<double>();
+  const double measured_band_max = validation.at("measured_band_max_hz").get<double>();
+  const double claim = std::min(model_bw, measured_bw);
+  const double fit_error = x.provenance.at("modal_fit").at("rms_relative_error").get<double>();
+  std::cout << "[ measured ] " << name << ": bandwidth on the true FRF " << true_bw
+            << " Hz; claimed on the fit " << model_bw << " Hz, on the measured FRF " << measured_bw
+            << " Hz (coherent to " << measured_band_max << " Hz); uncompensated "
+            << x.validation.uncompensated_bandwidth_hz.value_or(0.0) << " Hz; fit error "
+            << 100.0 * fit_error << " % RMS; " << x.modes.size() << " modes (3 true)\n";
+  // Where the true compensated response is outside the band below the claim (0.05 Hz grid):
+  // the intervals and their extreme, to tell a narrow feature between the FRF's lines from a broad
+  // miss.
+  {
+    double start = 0, extreme = 1;
+    for (double f = 0.5; f <= claim + 0.05; f += 0.05) {
+      const double m = std::abs(response(f));
+      const bool outside = std::abs(m - 1.0) > 0.10;
+      if (outside && start == 0) start = f, extreme = m;
+      if (outside && std::abs(m - 1.0) > std::abs(extreme - 1.0)) extreme = m;
+      if (!outside && start != 0) {
+        std::cout << "[ measured ] " << name << ": |C G_true| outside ±10 % over " << start << "-"
+                  << f << " Hz, extreme " << extreme << "\n";
+        start = 0;
+      }
+    }
+  }
+  // The measured check ran and verified something.
+  EXPECT_GT(measured_band_max, 0.0);
+  EXPECT_LE(measured_bw, measured_band_max + 1e-9);
+  // Strictly (the contract's first crossing of ±10 % on the true FRF) the claim is reported, not
+  // asserted: the true response can cross the band's edge by a fraction of a per cent over less
+  // than one FRF line (seen: 1.1003 over 48.6-48.8 Hz, 0.891 over 49.05-49.95 Hz at the first
+  // anti-resonance), which the measured check, resolving ±2.5 % (1σ) on 0.61 Hz lines, cannot
+  // see (docs/refit.md, "Known limits"). Asserted: no over-claim at that resolution, i.e. against
+  // the true bandwidth by ±(10 + 2·2.5) %.
+  if (claim > 1.10 * true_bw + 1.0) {
+    std::cout << "[ measured ] " << name << ": strictly over-claimed: " << claim << " Hz against "
+              << true_bw << " Hz true (±10 %)\n";
+  }
+  compensator::BandwidthOptions resolution;
+  resolution.tolerance = 0.15;
+  const double true_bw_resolution =
+      compensator::bandwidth_hz(response, 0.5 * profile.sample_rate_hz, resolution);
+  std::cout << "[ measured ] " << name << ": bandwidth on the true FRF by ±15 % "
+            << true_bw_resolution << " Hz\n";
+  EXPECT_LE(claim, 1.10 * true_bw_resolution + 1.0)
+      << "the profile over-claims: " << claim << " Hz against " << true_bw_resolution
+      << " Hz true (±15 %)";
+  // A good fit: its RMS error against the measured FRF (coherence-weighted, over the fit's band)
+  // within kGoodFitError. Then the target holds for the claim and on the true FRF.
+  constexpr double kGoodFitError = 0.05;
+  constexpr double kTargetHz = 250.0;
+  if (fit_error <= kGoodFitError) {
+    EXPECT_GE(claim, kTargetHz);
+    EXPECT_GE(true_bw, kTargetHz);
+  } else {
+    std::cout << "[ measured ] " << name << ": not a good fit (error " << 100.0 * fit_error
+              << " % RMS): the target is not asserted\n";
+  }
 }
 
 // One test for the whole flow: ctest runs every test in its own process, so the captures are made
@@ -123,23 +207,29 @@ TEST(RefitScenario, CommissionsTheXAxisFromCapturesToAProfileWithinTheTargets) {
     // run to run (the hits' timing follows the wall clock); docs/refit.md, "Known limits".
     std::cout << "[ measured ] X: " << x.modes.size() << " modes (3 true)\n";
   }
-  {
-    const auto response = [&](double f) {
-      return x.compensator.frequency_response(f) * sim::disturbance_frf(machine, 0, f);
-    };
-    const double true_bw = compensator::bandwidth_hz(response, 0.5 * profile.sample_rate_hz);
-    std::cout << "[ measured ] X: bandwidth on the true FRF " << true_bw << " Hz, on the fit "
-              << x.validation.bandwidth_hz << " Hz, uncompensated "
-              << x.validation.uncompensated_bandwidth_hz.value_or(0.0) << " Hz\n";
-    // Reported, not asserted (docs/refit.md, "Known limits", issue 3 open): whether the profile's
-    // figure describes the true bandwidth varies from run to run with the hits' wall-clock
-    // timing; in some runs the fit misses the measured FRF and the profile claims 294 Hz where
-    // the true FRF gives 73 Hz. The bandwidth is asserted deterministically where the plant is
-    // deterministic (tests/refit, tests/compensator).
-    if (x.validation.bandwidth_hz > 1.10 * true_bw + 1.0) {
-      std::cout << "[ measured ] X: the profile over-claims its bandwidth ("
-                << x.validation.bandwidth_hz << " Hz claimed, " << true_bw << " Hz true)\n";
-    }
+  check_compensator(profile_file, "X");
+}
+
+// Recorded X captures of virtual-tnc (DRIVECAL_REFIT_CAPTURES, ':'-separated .h5 files, e.g. runs
+// kept from earlier scenario runs whose hits' timing made the fit hard): refit each and apply the
+// same compensator checks. Skipped when the variable is not set.
+TEST(RefitScenario, RecordedCapturesDoNotOverClaim) {
+  const char* list = std::getenv("DRIVECAL_REFIT_CAPTURES");
+  if (!list || !*list) GTEST_SKIP() << "DRIVECAL_REFIT_CAPTURES not set";
+  const fs::path dir = scenario_directory("RefitScenarioRecorded");
+  std::stringstream captures(list);
+  std::string capture;
+  for (int i = 0; std::getline(captures, capture, ':'); ++i) {
+    if (capture.empty()) continue;
+    const fs::path profile_file = dir / ("recorded_" + std::to_string(i) + ".json");
+    std::string out, err;
+    ASSERT_EQ(run({DRIVECAL_EXECUTABLE, "refit", capture, "-o", profile_file.string()}, {}, dir,
+                  600, &out, &err),
+              0)
+        << capture << "\n"
+        << out << err;
+    std::cout << out;
+    check_compensator(profile_file, capture);
   }
 }
 

@@ -36,6 +36,12 @@ constexpr int kExploratoryIterations = 100;
 constexpr double kBoundTolerance = 1e-3;
 // Rounds of search, pruning and covariance check.
 constexpr int kMaxSelectionRounds = 3;
+// Search starts refined per added term at most (the best linear fits), see cancelling_pair.
+constexpr std::size_t kSearchCandidates = 3;
+// Two close damped pairs whose sum is below this fraction of their magnitudes cancel.
+constexpr double kCancellationFraction = 0.5;
+// Grid density of the roll-off check above the band, points per decade.
+constexpr int kRolloffCheckPoints = 50;
 // Coherence above which a line counts for the maximum relative error.
 constexpr double kMaxErrorCoherence = 0.9;
 
@@ -165,6 +171,30 @@ std::string describe_real(const RealPole& p) {
   return "real pole" + format(" %.2f Hz", p.frequency_hz);
 }
 
+// Whether the last damped pair of `model` and another one form an ill-conditioned couple: poles
+// closer than either's half-power width ζω (the data cannot tell them apart) and terms that largely
+// cancel between them (|t₁ + t₂| < kCancellationFraction·(|t₁| + |t₂|) at the geometric mean
+// frequency). Such a couple fits noise or a lower damping than the pairs may take with huge
+// opposite residues, and bends G wildly outside the band.
+bool cancelling_pair(const ModalModel& model) {
+  if (model.damped_pairs.size() < 2) return false;
+  const Mode& p = model.damped_pairs.back();
+  const auto pole = [](const Mode& m) {
+    const double w = m.omega_rad_per_s(), z = std::min(m.damping_ratio, 1.0);
+    return std::complex<double>(-z * w, w * std::sqrt(1.0 - z * z));
+  };
+  for (std::size_t k = 0; k + 1 < model.damped_pairs.size(); ++k) {
+    const Mode& q = model.damped_pairs[k];
+    const double width = std::max(std::min(p.damping_ratio, 1.0) * p.omega_rad_per_s(),
+                                  std::min(q.damping_ratio, 1.0) * q.omega_rad_per_s());
+    if (std::abs(pole(p) - pole(q)) >= width) continue;
+    const std::complex<double> s(0.0, std::sqrt(p.omega_rad_per_s() * q.omega_rad_per_s()));
+    const std::complex<double> tp = p.evaluate_s(s), tq = q.evaluate_s(s);
+    if (std::abs(tp + tq) < kCancellationFraction * (std::abs(tp) + std::abs(tq))) return true;
+  }
+  return false;
+}
+
 void remove_mode(Working& w, std::size_t k) {
   w.model.modes.erase(w.model.modes.begin() + static_cast<std::ptrdiff_t>(k));
   w.modes.erase(w.modes.begin() + static_cast<std::ptrdiff_t>(k));
@@ -198,6 +228,7 @@ ModalFitResult fit_modal_model(const frf::FrfData& frf_data, const ModalFitOptio
   ModalFitSummary& summary = result.summary;
   summary.band_min_hz = data.band_min_hz;
   summary.band_max_hz = data.band_max_hz;
+  summary.trusted_max_hz = data.trusted_max_hz;
   summary.lines = data.size();
   summary.window_decay_rate_per_s = sigma_w;
   summary.static_gain_constrained = options.residues.constrain_static_gain;
@@ -358,6 +389,21 @@ ModalFitResult fit_modal_model(const frf::FrfData& frf_data, const ModalFitOptio
     w.model = w.fit.model;
   };
   const auto current_bic = [&](const Working& w) { return fitter.bic(w.model, w.fit.final_cost); };
+  // The prior on the normalised residues (docs/modal-fit.md §7): λ = s/σ_c, s the residual
+  // standard deviation of the working model on the current weights. Fixed between re-weightings,
+  // so that every trial fit and its BIC is judged with the same objective.
+  const auto update_prior = [&](const Working& w) {
+    if (!std::isfinite(options.residues.residue_prior_std)) return;
+    data.residue_prior_weight = data.direct_term_prior_weight = 0.0;
+    const double n = 2.0 * static_cast<double>(data.size());
+    const double p = static_cast<double>(
+        detail::layout_of(w.model, !options.residues.constrain_static_gain).size());
+    const double s2 = 2.0 * weighted_cost(data, w.model) / std::max(1.0, n - p);
+    data.residue_prior_weight = std::sqrt(s2) / options.residues.residue_prior_std;
+    data.direct_term_prior_weight = std::sqrt(s2) / options.residues.direct_term_prior_std;
+  };
+  refit(work);
+  update_prior(work);
   refit(work);
 
   std::vector<double> bic_gain_of_mode;  // BIC without the mode − BIC with it
@@ -370,7 +416,8 @@ ModalFitResult fit_modal_model(const frf::FrfData& frf_data, const ModalFitOptio
   const auto try_as_mode = [&](Working& w) {
     const std::size_t k = w.model.damped_pairs.size() - 1;
     const Mode pair = w.model.damped_pairs[k];
-    if (pair.damping_ratio > zeta_max * (1 + kBoundTolerance)) return;
+    const double pair_floor = std::min(options.refinement.min_pair_damping, zeta_max);
+    if (pair.damping_ratio > pair_floor * (1 + kBoundTolerance)) return;
     if (pair.frequency_hz < data.band_min_hz * (1 + kBandEdgeMargin) ||
         pair.frequency_hz > data.band_max_hz * (1 - kBandEdgeMargin) ||
         excluded(pair.frequency_hz)) {
@@ -428,53 +475,73 @@ ModalFitResult fit_modal_model(const frf::FrfData& frf_data, const ModalFitOptio
   //    start whose linear fit is best, refined; kept if it gains min_bic_gain.
   const auto search = [&](Working& w) {
     for (int added = 0; added < sel.max_added_terms; ++added) {
-      std::optional<ModalModel> best;
-      double best_cost = std::numeric_limits<double>::infinity();
-      std::string best_what;
+      // Every start of the grid with its linear fit, the best first.
+      struct Candidate {
+        double cost;
+        ModalModel model;
+        bool real;
+      };
+      std::vector<Candidate> candidates;
+      // The grid spans the frequencies a non-modal term may take inside the band
+      // (RefinementOptions: none at or below the band's lowest lines).
+      const double grid_min_hz = std::min(
+          data.band_min_hz / options.refinement.term_band_factor_low, 0.5 * data.band_max_hz);
+      const double pair_min_hz =
+          std::min(detail::damped_pair_min_frequency_hz(data, options.refinement, zeta_max),
+                   0.5 * data.band_max_hz);
       for (int i = 0; i < sel.search_frequencies; ++i) {
         const double f =
-            data.band_min_hz * std::pow(data.band_max_hz / data.band_min_hz,
-                                        static_cast<double>(i) / (sel.search_frequencies - 1));
-        std::vector<std::pair<ModalModel, std::string>> trials;
+            grid_min_hz * std::pow(data.band_max_hz / grid_min_hz,
+                                   static_cast<double>(i) / (sel.search_frequencies - 1));
+        std::vector<std::pair<ModalModel, bool>> trials;
         for (double zeta : sel.search_damping_ratios) {
+          if (f < pair_min_hz) continue;
           ModalModel t = w.model;
           t.damped_pairs.push_back({f, std::max(zeta, zeta_max), 0, 0});
-          trials.push_back({t, "damped pair"});
+          trials.push_back({t, false});
         }
         ModalModel t = w.model;
         t.real_poles.push_back({f, 0});
-        trials.push_back({t, "real pole"});
-        for (auto& [trial, what] : trials) {
+        trials.push_back({t, true});
+        for (auto& [trial, real] : trials) {
           try {
             const ResidueFitResult lin = fit_residues(data, trial, options.residues);
-            if (lin.cost < best_cost) {
-              best_cost = lin.cost;
-              best = lin.model;
-              best_what = what;
-            }
+            candidates.push_back({lin.cost, lin.model, real});
           } catch (const InputError&) {
             // dependent terms: not a candidate
           }
         }
       }
-      if (!best) return;
-      Working trial = w;
-      trial.model = *best;
-      if (best_what == "real pole") {
-        trial.reals.push_back({-1, false, "added by the search"});
-      } else {
-        trial.pairs.push_back({-1, false, "added by the search"});
+      std::sort(candidates.begin(), candidates.end(),
+                [](const Candidate& a, const Candidate& b) { return a.cost < b.cost; });
+      // The best start that does not refine into an ill-conditioned pair (kSearchCandidates at
+      // most); it is kept if it gains min_bic_gain.
+      std::optional<Working> accepted;
+      bool real = false;
+      double gain = 0;
+      for (std::size_t c = 0; c < std::min(candidates.size(), kSearchCandidates); ++c) {
+        Working trial = w;
+        trial.model = candidates[c].model;
+        real = candidates[c].real;
+        if (real) {
+          trial.reals.push_back({-1, false, "added by the search"});
+        } else {
+          trial.pairs.push_back({-1, false, "added by the search"});
+        }
+        explore(trial);
+        if (!real && cancelling_pair(trial.model)) continue;
+        gain = current_bic(w) - current_bic(trial);
+        if (gain >= sel.min_bic_gain) accepted = std::move(trial);
+        break;
       }
-      explore(trial);
-      const double gain = current_bic(w) - current_bic(trial);
-      if (gain < sel.min_bic_gain) return;
-      const std::string what = best_what == "real pole"
-                                   ? describe_real(trial.model.real_poles.back())
-                                   : describe_pair("damped pair", trial.model.damped_pairs.back());
+      if (!accepted) return;
+      Working& trial = *accepted;
+      const std::string what = real ? describe_real(trial.model.real_poles.back())
+                                    : describe_pair("damped pair", trial.model.damped_pairs.back());
       summary.added_terms.push_back(what + format(": BIC gain %.1f", gain));
       w = std::move(trial);
       gains_valid = false;
-      if (best_what != "real pole" && sel.confirm_search_modes) try_as_mode(w);
+      if (!real && sel.confirm_search_modes) try_as_mode(w);
     }
   };
 
@@ -566,6 +633,7 @@ ModalFitResult fit_modal_model(const frf::FrfData& frf_data, const ModalFitOptio
   const auto reweight = [&](Working& w) {
     reweight_with_model(data, w.model, options.weighting);
     fitter.update_cost_floor();
+    update_prior(w);
     refit(w);
   };
 
@@ -791,6 +859,27 @@ ModalFitResult fit_modal_model(const frf::FrfData& frf_data, const ModalFitOptio
   }
   summary.rms_relative_error = den > 0 ? std::sqrt(num / den) : 0.0;
   summary.max_relative_error = max_err;
+  summary.residue_prior_weight = data.residue_prior_weight;
+  // The roll-off above the band (log grid, kRolloffCheckPoints per decade).
+  const double at_band_end = std::abs(model.evaluate(data.band_max_hz));
+  if (at_band_end > 0) {
+    const int points =
+        static_cast<int>(std::ceil(std::log10(kRolloffCheckFactor) * kRolloffCheckPoints));
+    double peak = 1.0, last = 1.0;
+    for (int i = 1; i <= points; ++i) {
+      const double f =
+          data.band_max_hz * std::pow(kRolloffCheckFactor, static_cast<double>(i) / points);
+      last = std::abs(model.evaluate(f)) / at_band_end;
+      peak = std::max(peak, last);
+    }
+    summary.above_band_peak_ratio = peak;
+    summary.above_band_end_ratio = last;
+    if (peak > 1.0 + kBoundTolerance) {
+      summary.warnings.push_back(
+          "the model rises above the band (|G| up to " + format("%.3g", peak) + " × its value at " +
+          format("%.1f Hz", data.band_max_hz) + "): its extrapolation is not trustworthy");
+    }
+  }
   for (std::size_t i = 0; i < reports.size(); ++i) {
     if (reports[i].reason.empty()) reports[i].reason = "not used";
   }

@@ -82,6 +82,11 @@ void ModalFitOptions::validate() const {
   validate_part(residues, "residues");
   validate_part(refinement, "refinement");
   for (std::size_t i = 0; i < selection.search_damping_ratios.size(); ++i) {
+    if (selection.search_damping_ratios[i] > refinement.max_pair_damping) {
+      throw InputError(
+          "modal fit options: a search pair must be at most refinement.max_pair_damping",
+          "ModalFitOptions.selection.search_damping_ratios[" + std::to_string(i) + "]");
+    }
     if (selection.search_damping_ratios[i] < clusters.max_mode_damping) {
       throw InputError(
           "modal fit options: a search pair must be at least clusters.max_mode_damping",

@@ -27,7 +27,8 @@ std::string join_counts(const std::vector<std::size_t>& v) {
 
 std::string ModalFitSummary::brief_report() const {
   std::string out;
-  out += format("Modal fit: band %.2f-%.2f Hz, %zu lines", band_min_hz, band_max_hz, lines);
+  out += format("Modal fit: band %.2f-%.2f Hz (trusted to %.2f Hz), %zu lines", band_min_hz,
+                band_max_hz, trusted_max_hz, lines);
   if (window_decay_rate_per_s > 0) {
     out += format(", exponential window 1/tau = %.3g 1/s removed from every pole",
                   window_decay_rate_per_s);
@@ -70,6 +71,10 @@ std::string ModalFitSummary::brief_report() const {
                 covariance_available ? ", covariance available" : "");
   out += format("RMS relative error %.3g %%, max %.3g %% (lines with coherence >= 0.9)\n",
                 100 * rms_relative_error, 100 * max_relative_error);
+  out += format(
+      "Residue prior lambda %.3g; above the band |G|/|G(band_max)| peaks at %.3g, %.3g at "
+      "%g x band_max\n",
+      residue_prior_weight, above_band_peak_ratio, above_band_end_ratio, kRolloffCheckFactor);
   for (const std::string& w : warnings) out += "Warning: " + w + "\n";
   return out;
 }

@@ -31,8 +31,13 @@ constexpr double kCovarianceMinReciprocalCondition = 1e-14;
 class FrfCost final : public ceres::CostFunction {
  public:
   FrfCost(const WeightedFrf& data, const detail::Layout& layout, double static_gain)
-      : data_(data), layout_(layout), static_gain_(static_gain), derivative_(layout.size()) {
-    set_num_residuals(static_cast<int>(2 * data.size()));
+      : data_(data),
+        layout_(layout),
+        static_gain_(static_gain),
+        derivative_(layout.size()),
+        prior_(detail::prior_rows(layout, data.residue_prior_weight, data.direct_term_prior_weight,
+                                  static_gain)) {
+    set_num_residuals(static_cast<int>(2 * data.size() + prior_.size()));
     mutable_parameter_block_sizes()->push_back(static_cast<std::int32_t>(layout.size()));
   }
 
@@ -58,6 +63,18 @@ class FrfCost final : public ceres::CostFunction {
         }
       }
     }
+    // The prior rows: linear in the parameters.
+    for (std::size_t r = 0; r < prior_.size(); ++r) {
+      const std::size_t row = 2 * data_.size() + r;
+      double value = -prior_[r].target;
+      for (const auto& [i, coefficient] : prior_[r].terms) value += coefficient * x[i];
+      residuals[row] = value;
+      if (want_jacobian) {
+        double* j = jacobians[0] + row * n;
+        std::fill(j, j + n, 0.0);
+        for (const auto& [i, coefficient] : prior_[r].terms) j[i] = coefficient;
+      }
+    }
     return true;
   }
 
@@ -66,6 +83,7 @@ class FrfCost final : public ceres::CostFunction {
   detail::Layout layout_;
   double static_gain_;
   mutable std::vector<std::complex<double>> derivative_;  // Ceres evaluates on one thread here
+  std::vector<detail::PriorRow> prior_;
 };
 
 // Variable projection (Golub & Pereyra 1973, with Kaufman's 1975 Jacobian; docs/modal-fit.md
@@ -93,7 +111,18 @@ class VarProCost final : public ceres::CostFunction {
       linear_.push_back(layout.real_offset(j) + 1);
     }
     if (layout.free_direct_term) linear_.push_back(layout.direct_offset());
-    set_num_residuals(static_cast<int>(2 * data.size()));
+    // The prior rows in the columns of the linear parameters (they involve no pole).
+    for (const detail::PriorRow& row : detail::prior_rows(
+             layout, data.residue_prior_weight, data.direct_term_prior_weight, static_gain)) {
+      PriorRow r;
+      r.target = row.target;
+      for (const auto& [i, coefficient] : row.terms) {
+        const auto at = std::find(linear_.begin(), linear_.end(), i);
+        r.terms.push_back({static_cast<std::size_t>(at - linear_.begin()), coefficient});
+      }
+      prior_.push_back(std::move(r));
+    }
+    set_num_residuals(static_cast<int>(2 * data.size() + prior_.size()));
     mutable_parameter_block_sizes()->push_back(static_cast<std::int32_t>(nonlinear_.size()));
   }
 
@@ -104,14 +133,15 @@ class VarProCost final : public ceres::CostFunction {
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
     const std::size_t lines = data_.size(), nl = nonlinear_.size(), nlin = linear_.size();
+    const std::size_t rows = 2 * lines + prior_.size();
     for (std::size_t i = 0; i < nl; ++i) x_[nonlinear_[i]] = parameters[0][i];
     for (std::size_t i : linear_) x_[i] = 0.0;
-    // Pass 1: the columns of A (the derivatives by the linear parameters) and y = w (H − G|c=0).
-    // (Workspaces are members: allocated once, not per evaluation.)
+    // Pass 1: the columns of A (the derivatives by the linear parameters) and y = w (H − G|c=0),
+    // then the prior rows. (Workspaces are members: allocated once, not per evaluation.)
     Eigen::MatrixXd& a = a_;
     Eigen::VectorXd& y = y_;
-    a.resize(static_cast<Eigen::Index>(2 * lines), static_cast<Eigen::Index>(nlin));
-    y.resize(static_cast<Eigen::Index>(2 * lines));
+    a.resize(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(nlin));
+    y.resize(static_cast<Eigen::Index>(rows));
     for (std::size_t f = 0; f < lines; ++f) {
       const std::complex<double> g0 =
           detail::evaluate_terms(layout_, x_.data(), data_.window_decay_rate_per_s,
@@ -124,6 +154,14 @@ class VarProCost final : public ceres::CostFunction {
       y(2 * f) = w * (data_.h[f].real() - g0.real());
       y(2 * f + 1) = w * (data_.h[f].imag() - g0.imag());
     }
+    for (std::size_t r = 0; r < prior_.size(); ++r) {
+      const auto row = static_cast<Eigen::Index>(2 * lines + r);
+      a.row(row).setZero();
+      for (const auto& [i, coefficient] : prior_[r].terms) {
+        a(row, static_cast<Eigen::Index>(i)) = coefficient;
+      }
+      y(row) = prior_[r].target;
+    }
     if (nlin > 0) {
       qr_.compute(a);
       const Eigen::VectorXd c = qr_.solve(y);
@@ -134,7 +172,8 @@ class VarProCost final : public ceres::CostFunction {
     const bool want_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
     Eigen::MatrixXd& j = j_;
     if (want_jacobian) {
-      j.resize(static_cast<Eigen::Index>(2 * lines), static_cast<Eigen::Index>(nl));
+      j.resize(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(nl));
+      j.bottomRows(static_cast<Eigen::Index>(prior_.size())).setZero();  // no pole in a prior row
     }
     for (std::size_t f = 0; f < lines; ++f) {
       const std::complex<double> g = detail::evaluate_terms(
@@ -150,10 +189,15 @@ class VarProCost final : public ceres::CostFunction {
         }
       }
     }
+    for (std::size_t r = 0; r < prior_.size(); ++r) {
+      double value = -prior_[r].target;
+      for (const auto& [i, coefficient] : prior_[r].terms) value += coefficient * x_[linear_[i]];
+      residuals[2 * lines + r] = value;
+    }
     if (!want_jacobian) return true;
     if (nlin > 0) j.noalias() -= a * qr_.solve(j);  // P⊥ J = J − A (A⁺ J)
     // Ceres wants row-major.
-    for (std::size_t r = 0; r < 2 * lines; ++r) {
+    for (std::size_t r = 0; r < rows; ++r) {
       for (std::size_t i = 0; i < nl; ++i) jacobians[0][r * nl + i] = j(r, i);
     }
     return true;
@@ -169,6 +213,12 @@ class VarProCost final : public ceres::CostFunction {
   mutable Eigen::MatrixXd a_, j_;
   mutable Eigen::VectorXd y_;
   mutable Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;
+  // A prior row in the columns of A: Σ coefficient·c_i − target.
+  struct PriorRow {
+    std::vector<std::pair<std::size_t, double>> terms;
+    double target = 0;
+  };
+  std::vector<PriorRow> prior_;
 };
 
 struct Bounds {
@@ -187,14 +237,21 @@ void RefinementOptions::validate() const {
   if (!(min_damping_ratio > 0 && min_damping_ratio < 0.1)) {
     option_error("min_damping_ratio", "must be in (0, 0.1)");
   }
-  if (!(max_pair_damping > 1 && std::isfinite(max_pair_damping))) {
-    option_error("max_pair_damping", "must be finite and > 1");
+  if (!(min_pair_damping > min_damping_ratio && min_pair_damping <= max_pair_damping)) {
+    option_error("min_pair_damping", "must be in (min_damping_ratio, max_pair_damping]");
+  }
+  if (!(max_pair_damping >= 1 && std::isfinite(max_pair_damping))) {
+    option_error("max_pair_damping", "must be finite and ≥ 1");
   }
   if (!(term_band_factor >= 1 && std::isfinite(term_band_factor))) {
     option_error("term_band_factor", "must be finite and ≥ 1");
   }
-  if (!(term_band_factor_low >= 1 && std::isfinite(term_band_factor_low))) {
-    option_error("term_band_factor_low", "must be finite and ≥ 1");
+  if (!(term_band_factor_low > 0 && std::isfinite(term_band_factor_low))) {
+    option_error("term_band_factor_low", "must be finite and > 0");
+  }
+  if (term_band_factor_low < 1 && term_band_factor_low * term_band_factor <= 1) {
+    option_error("term_band_factor_low",
+                 "leaves no room between the bounds (factor_low·factor ≤ 1)");
   }
 }
 
@@ -243,6 +300,8 @@ RefinementResult refine_modal_model(const WeightedFrf& data, const ModalModel& s
                 std::vector<double>(n, std::numeric_limits<double>::infinity())};
   const double w_lo = kTwoPi * data.band_min_hz / options.term_band_factor_low;
   const double w_hi = kTwoPi * data.band_max_hz * options.term_band_factor;
+  const double w_lo_pair = std::min(
+      kTwoPi * detail::damped_pair_min_frequency_hz(data, options, max_mode_damping), 0.5 * w_hi);
   for (std::size_t k = 0; k < layout.modes + layout.pairs; ++k) {
     const std::size_t o = layout.pair_offset(k);
     if (k < layout.modes) {
@@ -252,16 +311,17 @@ RefinementResult refine_modal_model(const WeightedFrf& data, const ModalModel& s
       bounds.lower[o + 1] = options.min_damping_ratio;
       bounds.upper[o + 1] = max_mode_damping;
     } else {
-      bounds.lower[o] = std::min(w_lo, x[o]);
-      bounds.upper[o] = std::max(w_hi, x[o]);
-      bounds.lower[o + 1] = max_mode_damping;
+      // A start outside the bounds is moved inside them (below).
+      bounds.lower[o] = w_lo_pair;
+      bounds.upper[o] = w_hi;
+      bounds.lower[o + 1] = std::min(options.min_pair_damping, max_mode_damping);
       bounds.upper[o + 1] = options.max_pair_damping;
     }
   }
   for (std::size_t j = 0; j < layout.reals; ++j) {
     const std::size_t o = layout.real_offset(j);
-    bounds.lower[o] = std::min(w_lo, x[o]);
-    bounds.upper[o] = std::max(w_hi, x[o]);
+    bounds.lower[o] = w_lo;
+    bounds.upper[o] = w_hi;
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (std::isfinite(bounds.lower[i]) && std::isfinite(bounds.upper[i])) {
@@ -301,7 +361,7 @@ RefinementResult refine_modal_model(const WeightedFrf& data, const ModalModel& s
   ceres::Solve(solver_options, &problem, &summary);
   if (summary.IsSolutionUsable()) {
     // The residues of the final θ (the last evaluation may have been a rejected step).
-    std::vector<double> r(2 * data.size());
+    std::vector<double> r(static_cast<std::size_t>(varpro->num_residuals()));
     const double* p[] = {theta.data()};
     if (varpro->Evaluate(p, r.data(), nullptr)) x = varpro->parameters();
   }

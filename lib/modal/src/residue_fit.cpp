@@ -19,6 +19,14 @@ void ResidueOptions::validate() const {
   if (!std::isfinite(static_gain)) {
     throw InputError("modal fit options: must be finite", "ResidueOptions.static_gain");
   }
+  if (!(residue_prior_std > 0)) {
+    throw InputError("modal fit options: must be > 0 (infinity: no prior)",
+                     "ResidueOptions.residue_prior_std");
+  }
+  if (!(direct_term_prior_std > 0)) {
+    throw InputError("modal fit options: must be > 0 (infinity: no prior)",
+                     "ResidueOptions.direct_term_prior_std");
+  }
 }
 
 ResidueFitResult fit_residues(const WeightedFrf& data, const ModalModel& poles,
@@ -49,8 +57,12 @@ ResidueFitResult fit_residues(const WeightedFrf& data, const ModalModel& poles,
   // Rows: real and imaginary part of w_f (G(s_f) − H_f) in the normalised basis of term_model.hpp
   // (α = a ω², β = b ω, r = c p). With G(0) = g₀ imposed, D = g₀ − Σ a − Σ c:
   //   G = g₀ + Σ a (φ − 1) + Σ b ψ + Σ c (χ − 1),  φ = 1/(σ² + 2ζσ + 1), ψ = σ φ, χ = 1/(1 + s/p).
-  Eigen::MatrixXd a(2 * lines, columns);
-  Eigen::VectorXd y(2 * lines);
+  // Prior rows (λ > 0): λ·x for every unknown, and λ·D = λ(g₀ − Σ a − Σ c) when D is eliminated.
+  const double lambda = data.residue_prior_weight;
+  const double lambda_d = data.direct_term_prior_weight;
+  const std::size_t prior_rows = lambda > 0 ? columns + (constrained ? 1 : 0) : 0;
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(2 * lines + prior_rows, columns);
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(2 * lines + prior_rows);
   const double sigma_w = data.window_decay_rate_per_s;
   for (std::size_t f = 0; f < lines; ++f) {
     const std::complex<double> s(sigma_w, kTwoPi * data.frequency_hz[f]);
@@ -77,8 +89,28 @@ ResidueFitResult fit_residues(const WeightedFrf& data, const ModalModel& poles,
     y(2 * f) = w * target.real();
     y(2 * f + 1) = w * target.imag();
   }
+  const auto data_rows = static_cast<Eigen::Index>(2 * lines);
+  if (prior_rows > 0) {
+    for (std::size_t c = 0; c < columns; ++c) {
+      a(data_rows + static_cast<Eigen::Index>(c), static_cast<Eigen::Index>(c)) = lambda;
+    }
+    if (constrained) {
+      // Columns a (pairs: every other column from 0) and c (real poles) enter D with −1.
+      const Eigen::Index row = data_rows + static_cast<Eigen::Index>(columns);
+      for (std::size_t k = 0; k < pairs; ++k) {
+        a(row, static_cast<Eigen::Index>(2 * k)) = -lambda_d;
+      }
+      for (std::size_t j = 0; j < reals; ++j) {
+        a(row, static_cast<Eigen::Index>(2 * pairs + j)) = -lambda_d;
+      }
+      y(row) = -lambda_d * g0;
+    } else {
+      a(data_rows + static_cast<Eigen::Index>(columns) - 1,
+        static_cast<Eigen::Index>(columns) - 1) = lambda_d;  // the free D is the last column
+    }
+  }
   // Column scaling keeps the QR's rank decision meaningful.
-  Eigen::VectorXd scale = a.colwise().norm().transpose();
+  Eigen::VectorXd scale = a.topRows(data_rows).colwise().norm().transpose();
   for (Eigen::Index c = 0; c < scale.size(); ++c) {
     if (!(scale(c) > 0)) {
       throw InputError("residue fit: a term has no weight in the band", "fit_residues.poles");
@@ -87,13 +119,19 @@ ResidueFitResult fit_residues(const WeightedFrf& data, const ModalModel& poles,
   }
   Eigen::VectorXd x;  // empty when nothing is free (G = g₀)
   if (columns > 0) {
-    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
-    qr.setThreshold(kRankThreshold);
-    if (qr.rank() < static_cast<Eigen::Index>(columns)) {
+    const auto dependent = [] {
       throw InputError("residue fit: the poles give dependent terms (two poles too close?)",
                        "fit_residues.poles", "merge near-duplicate poles");
+    };
+    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a.topRows(data_rows));
+    qr.setThreshold(kRankThreshold);
+    if (qr.rank() < static_cast<Eigen::Index>(columns)) dependent();
+    if (prior_rows > 0) {
+      Eigen::ColPivHouseholderQR<Eigen::MatrixXd> full(a);
+      x = (full.solve(y).array() / scale.array()).matrix();
+    } else {
+      x = (qr.solve(y).array() / scale.array()).matrix();
     }
-    x = (qr.solve(y).array() / scale.array()).matrix();
   }
 
   std::size_t col = 0;
@@ -120,13 +158,28 @@ ResidueFitResult fit_residues(const WeightedFrf& data, const ModalModel& poles,
   return result;
 }
 
+double prior_cost(const WeightedFrf& data, const ModalModel& model) {
+  const double lambda = data.residue_prior_weight;
+  if (!(lambda > 0)) return 0.0;
+  const double d = data.direct_term_prior_weight * model.direct_term;
+  double sum = 0.0;
+  const auto add_pair = [&](const Mode& m) {
+    const double w = m.omega_rad_per_s();
+    sum += std::pow(m.residue / (w * w), 2) + std::pow(m.residue_s / w, 2);
+  };
+  for (const Mode& m : model.modes) add_pair(m);
+  for (const Mode& m : model.damped_pairs) add_pair(m);
+  for (const RealPole& p : model.real_poles) sum += std::pow(p.residue / p.rate_rad_per_s(), 2);
+  return 0.5 * (lambda * lambda * sum + d * d);
+}
+
 double weighted_cost(const WeightedFrf& data, const ModalModel& model) {
   double cost = 0;
   for (std::size_t f = 0; f < data.size(); ++f) {
     const std::complex<double> s(data.window_decay_rate_per_s, kTwoPi * data.frequency_hz[f]);
     cost += std::norm(data.weight[f] * (model.evaluate_s(s) - data.h[f]));
   }
-  return 0.5 * cost;
+  return 0.5 * cost + prior_cost(data, model);
 }
 
 }  // namespace drivecal::modal

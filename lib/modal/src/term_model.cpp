@@ -1,5 +1,6 @@
 #include "term_model.hpp"
 
+#include <algorithm>
 #include <numbers>
 
 namespace drivecal::modal::detail {
@@ -56,6 +57,39 @@ std::complex<double> evaluate_terms(const Layout& layout, const double* x, doubl
     g += static_gain - sum_static;
   }
   return g;
+}
+
+std::vector<PriorRow> prior_rows(const Layout& layout, double lambda, double lambda_direct,
+                                 double static_gain) {
+  std::vector<PriorRow> rows;
+  if (!(lambda > 0)) return rows;
+  const auto single = [&](std::size_t i, double weight) { rows.push_back({{{i, weight}}, 0.0}); };
+  for (std::size_t k = 0; k < layout.modes + layout.pairs; ++k) {
+    single(layout.pair_offset(k) + 2, lambda);
+    single(layout.pair_offset(k) + 3, lambda);
+  }
+  for (std::size_t j = 0; j < layout.reals; ++j) single(layout.real_offset(j) + 1, lambda);
+  if (layout.free_direct_term) {
+    single(layout.direct_offset(), lambda_direct);
+  } else {
+    PriorRow d;
+    for (std::size_t k = 0; k < layout.modes + layout.pairs; ++k) {
+      d.terms.push_back({layout.pair_offset(k) + 2, -lambda_direct});
+    }
+    for (std::size_t j = 0; j < layout.reals; ++j) {
+      d.terms.push_back({layout.real_offset(j) + 1, -lambda_direct});
+    }
+    d.target = -lambda_direct * static_gain;
+    rows.push_back(std::move(d));
+  }
+  return rows;
+}
+
+double damped_pair_min_frequency_hz(const WeightedFrf& data, const RefinementOptions& options,
+                                    double max_mode_damping) {
+  const double zeta_min = std::min(options.min_pair_damping, max_mode_damping);
+  return std::max(data.band_min_hz / options.term_band_factor_low,
+                  data.window_decay_rate_per_s / (zeta_min * 2.0 * std::numbers::pi));
 }
 
 Layout layout_of(const ModalModel& model, bool free_direct_term) {

@@ -9,9 +9,12 @@
 
 #include <complex>
 #include <cstddef>
+#include <utility>
 #include <vector>
 
 #include "drivecal/modal/modal_model.hpp"
+#include "drivecal/modal/modal_refinement.hpp"
+#include "drivecal/modal/weighted_frf.hpp"
 
 namespace drivecal::modal::detail {
 
@@ -38,6 +41,24 @@ struct Layout {
 std::complex<double> evaluate_terms(const Layout& layout, const double* x, double sigma,
                                     double omega, double static_gain,
                                     std::complex<double>* jacobian);
+
+// A row of the prior on the normalised residues (weighted_frf.hpp, residue_fit.hpp): the residual
+// Σ coefficient·x[index] − target, linear in the residues a, b, c and D.
+struct PriorRow {
+  std::vector<std::pair<std::size_t, double>> terms;  // (parameter index, coefficient)
+  double target = 0;
+};
+// λ·a, λ·b for every pair, λ·c for every real pole, and λ_D·D: the free D itself, or, with D
+// eliminated by G(0) = g₀, λ_D(g₀ − Σ a − Σ c) as −λ_D Σ a − λ_D Σ c − (−λ_D g₀). None for λ ≤ 0.
+// λ_D (lambda_direct) weighs the D row instead of λ.
+std::vector<PriorRow> prior_rows(const Layout& layout, double lambda, double lambda_direct,
+                                 double static_gain);
+
+// The lowest frequency a damped pair may take in the refinement (modal_refinement.hpp): the band's
+// [band_min/term_band_factor_low, …], and high enough that even the least damped pair decays at
+// least as fast as the exponential window, ζω ≥ 1/τ for ζ ≥ min_pair_damping.
+double damped_pair_min_frequency_hz(const WeightedFrf& data, const RefinementOptions& options,
+                                    double max_mode_damping);
 
 // The layout of a model (D free or eliminated).
 Layout layout_of(const ModalModel& model, bool free_direct_term);

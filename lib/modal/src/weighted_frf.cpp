@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "drivecal/core/error.hpp"
 
@@ -40,6 +41,12 @@ void WeightingOptions::validate() const {
   }
   if (!(auto_band_min_coherence >= 0 && auto_band_min_coherence < 1)) {
     option_error("auto_band_min_coherence", "must be in [0, 1)");
+  }
+  if (!(trusted_relative_error > 0 && std::isfinite(trusted_relative_error))) {
+    option_error("trusted_relative_error", "must be finite and > 0");
+  }
+  if (!(auto_band_relative_width >= 0 && auto_band_relative_width < 1)) {
+    option_error("auto_band_relative_width", "must be in [0, 1)");
   }
   if (auto_band_smoothing_lines < 1) option_error("auto_band_smoothing_lines", "must be ≥ 1");
   if (!(coherence_epsilon > 0 && coherence_epsilon <= 1)) {
@@ -88,25 +95,51 @@ WeightedFrf make_weighted_frf(const frf::FrfData& data, const WeightingOptions& 
     return data.coherence.empty() ? 1.0 : std::min(1.0, data.coherence[i]);
   };
 
-  // Band: the lines inside [min, max]; the automatic upper end where the smoothed coherence
-  // last reaches auto_band_min_coherence.
+  // The local coherence of line i: the median γ² over f/(1 + r) … f·(1 + r), at least
+  // auto_band_smoothing_lines lines centred on it.
+  const double r = options.auto_band_relative_width;
+  const std::size_t half = options.auto_band_smoothing_lines / 2;
+  std::vector<double> window;
+  const auto local_coherence = [&](std::size_t i) {
+    const double f = data.frequency_hz[i];
+    std::size_t lo = i >= half ? i - half : 0;
+    std::size_t hi = std::min(n - 1, i + half);
+    while (lo > 0 && data.frequency_hz[lo - 1] >= f / (1.0 + r)) --lo;
+    while (hi + 1 < n && data.frequency_hz[hi + 1] <= f * (1.0 + r)) ++hi;
+    window.clear();
+    for (std::size_t k = lo; k <= hi; ++k) window.push_back(coherence_at(k));
+    const std::size_t m = window.size() / 2;
+    std::nth_element(window.begin(), window.begin() + static_cast<std::ptrdiff_t>(m), window.end());
+    if (window.size() % 2 == 1) return window[m];
+    const double upper = window[m];
+    return 0.5 * (upper + *std::max_element(window.begin(),
+                                            window.begin() + static_cast<std::ptrdiff_t>(m)));
+  };
+  // Scanning up from the first line whose local coherence reaches `threshold`, the last line before
+  // it first falls below (n: never reached; at most the line at or above `cap_hz`).
+  const auto coherent_until = [&](double threshold, double cap_hz) {
+    std::size_t first = n;
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool good = local_coherence(i) >= threshold;
+      if (first == n) {
+        if (good) first = i;
+      } else if (!good) {
+        return i - 1;
+      }
+      if (first != n && data.frequency_hz[i] >= cap_hz) return i;
+    }
+    return first == n ? n : n - 1;
+  };
+
+  // Band: the lines inside [min, max]; the automatic upper end where the local coherence first
+  // falls below auto_band_min_coherence after it first reached it.
   double band_min = options.band_min_hz.value_or(data.frequency_hz.front());
   double band_max = data.frequency_hz.back();
   if (options.band_max_hz) {
     band_max = *options.band_max_hz;
   } else if (!data.coherence.empty()) {
-    const std::size_t half = options.auto_band_smoothing_lines / 2;
-    std::size_t last = n;
-    for (std::size_t i = n; i-- > 0;) {
-      const std::size_t lo = i >= half ? i - half : 0;
-      const std::size_t hi = std::min(n - 1, i + half);
-      double sum = 0;
-      for (std::size_t k = lo; k <= hi; ++k) sum += coherence_at(k);
-      if (sum / static_cast<double>(hi - lo + 1) >= options.auto_band_min_coherence) {
-        last = i;
-        break;
-      }
-    }
+    const std::size_t last =
+        coherent_until(options.auto_band_min_coherence, options.auto_band_max_hz);
     if (last == n) {
       data_error("coherence", "below the automatic band's minimum on every line",
                  "check the hits, or give WeightingOptions.band_max_hz");
@@ -137,6 +170,16 @@ WeightedFrf make_weighted_frf(const frf::FrfData& data, const WeightingOptions& 
   if (!(max_magnitude > 0)) data_error(h_name, "zero on every line of the band");
   out.band_min_hz = out.frequency_hz.front();
   out.band_max_hz = out.frequency_hz.back();
+  // The trusted band: where one line measures |G| to trusted_relative_error (1σ) or better.
+  out.trusted_max_hz = out.band_max_hz;
+  if (!data.coherence.empty() && data.averages > 0) {
+    const double e = options.trusted_relative_error;
+    const double threshold = 1.0 / (1.0 + 2.0 * static_cast<double>(data.averages) * e * e);
+    const std::size_t last = coherent_until(threshold, out.band_max_hz);
+    out.trusted_max_hz =
+        last == n ? out.band_min_hz
+                  : std::clamp(data.frequency_hz[last], out.band_min_hz, out.band_max_hz);
+  }
 
   out.magnitude_floor = options.magnitude_floor_fraction * max_magnitude;
   out.weight.resize(out.size());

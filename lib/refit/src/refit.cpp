@@ -1,23 +1,38 @@
 #include "drivecal/refit/refit.hpp"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <fstream>
 #include <limits>
 #include <numeric>
 #include <sstream>
+#include <system_error>
 
 #include "drivecal/capture/capture_reader.hpp"
 #include "drivecal/capture/format.hpp"
 #include "drivecal/compensator/profile_terms.hpp"
 #include "drivecal/core/error.hpp"
 #include "drivecal/core/version.hpp"
+#include "drivecal/profile/profile_io.hpp"
 #include "drivecal/provenance/provenance.hpp"
 
 namespace drivecal::refit {
 namespace {
 
 using clock = std::chrono::steady_clock;
+
+// A measured bandwidth more than this fraction below the fitted model's is warned about.
+constexpr double kMeasuredShortfall = 0.10;
+
+std::string format_hz(double f) {
+  std::ostringstream out;
+  out.precision(4);
+  out << f << " Hz";
+  return out.str();
+}
 double seconds_since(clock::time_point start) {
   return std::chrono::duration<double>(clock::now() - start).count();
 }
@@ -132,6 +147,7 @@ nlohmann::json modal_provenance(const modal::ModalFitResult& m) {
                      {"reason", mr.reason}});
   }
   return {{"band_hz", {s.band_min_hz, s.band_max_hz}},
+          {"trusted_max_hz", s.trusted_max_hz},
           {"orders", s.orders},
           {"modes", modes},
           {"added_terms", s.added_terms},
@@ -142,7 +158,24 @@ nlohmann::json modal_provenance(const modal::ModalFitResult& m) {
 }
 
 nlohmann::json compensator_provenance(const compensator::CompensatorResult& c) {
-  return {{"process_noise_Nm2", c.process_noise_Nm2},
+  nlohmann::json measured = nullptr;
+  if (c.measured) {
+    measured = {{"bandwidth_hz", c.measured->bandwidth_hz},
+                {"reliable_min_hz", c.measured->reliable_min_hz},
+                {"reliable_max_hz", c.measured->reliable_max_hz},
+                {"left_band", c.measured->left_band},
+                {"first_outside_hz", c.measured->first_outside_hz},
+                {"magnitude_at_first_outside", c.measured->magnitude_at_first_outside},
+                {"worst_deviation", c.measured->worst_deviation},
+                {"lines_checked", c.measured->lines_checked}};
+  }
+  return {{"measured_validation", measured},
+          {"design_bandwidth_hz", c.design_bandwidth_hz},
+          {"extrapolated_bandwidth_hz", c.extrapolated_bandwidth_hz},
+          {"bandwidth_limit_hz", c.bandwidth_limit_hz},
+          {"output_filter_corner_hz", c.output_filter_corner_hz},
+          {"output_filter_quality", c.output_filter_quality},
+          {"process_noise_Nm2", c.process_noise_Nm2},
           {"measurement_noise_Nm2", c.measurement_noise_Nm2},
           {"noise_rms_gain", c.noise_rms_gain},
           {"peak_gain", c.peak_gain},
@@ -272,8 +305,22 @@ AxisRefit refit_axis(const capture::Capture& capture, const std::string& axis,
       copt.sample_time_s = 1.0 / sample_rate_hz;
       const double psd =
           noise_psd(*out.frf, impulse->sample_rate_hz, options.noise_floor_relative, out.warnings);
-      out.compensator = compensator::design_compensator(out.modal->model, psd, copt);
+      // With the fit (not only its model): the bandwidth is claimed only up to the fit's band; and
+      // with the measured FRF: the design is validated (and tuned) on it where the coherence is
+      // good (docs/compensator.md, "Validation on the measured FRF").
+      out.compensator = compensator::design_compensator(*out.modal, out.frf->frf, psd, copt);
       out.times.compensator_s = seconds_since(start);
+      const auto& c = *out.compensator;
+      if (c.measured && c.measured->bandwidth_hz < (1.0 - kMeasuredShortfall) * c.bandwidth_hz) {
+        out.warnings.push_back(
+            run_path(capture, *impulse) + ": the compensator reaches " +
+            format_hz(c.measured->bandwidth_hz) + " on the measured FRF (" +
+            (c.measured->left_band
+                 ? "|C·H1| leaves ±10 % at " + format_hz(c.measured->first_outside_hz)
+                 : "coherent data up to " + format_hz(c.measured->reliable_max_hz)) +
+            "), more than 10 % below the " + format_hz(c.bandwidth_hz) +
+            " of validation.bandwidth_hz on the fitted model: trust the lower figure");
+      }
     } catch (const Error& e) {
       out.errors.push_back(run_path(capture, *impulse) + ": " + e.what());
     }
@@ -396,6 +443,39 @@ RefitResult refit_capture(const capture::Capture& capture, const std::string& sh
     result.profile = std::move(p);
   }
   return result;
+}
+
+nlohmann::ordered_json profile_document(const RefitResult& result) {
+  if (!result.profile) {
+    throw InputError("no axis could be fitted", result.capture_file, "no profile to write");
+  }
+  nlohmann::ordered_json document = profile::profile_to_json(*result.profile);
+  for (const auto& a : result.axes) {
+    if (!a.ok() || !a.compensator || !a.compensator->measured) continue;
+    auto& validation = document["axes"][a.axis]["validation"];
+    validation["measured_bandwidth_hz"] = a.compensator->measured->bandwidth_hz;
+    validation["measured_band_max_hz"] = a.compensator->measured->reliable_max_hz;
+  }
+  return document;
+}
+
+void write_profile(const RefitResult& result, const std::string& file_name) {
+  const std::string text = profile_document(result).dump(2) + "\n";
+  const std::string temporary = file_name + ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    if (!out) throw IoError("cannot open file for writing", temporary);
+    out << text;
+    out.flush();
+    if (!out) throw IoError("write failed", temporary, "is the disk full?");
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, file_name, error);
+  if (error) {
+    const std::string reason = error.message();
+    std::filesystem::remove(temporary, error);
+    throw IoError("cannot rename the temporary file into place: " + reason, file_name);
+  }
 }
 
 RefitResult refit_capture(const std::filesystem::path& capture_file, const RefitOptions& options) {

@@ -71,7 +71,7 @@ int run_refit_command(const RefitCommand& command, std::ostream& out, std::ostre
     const RefitResult result = refit_capture(command.capture_file, options);
     if (!command.quiet) out << result.summary_table();
     if (result.profile) {
-      profile::write_profile_file(*result.profile, command.profile_file);
+      write_profile(result, command.profile_file);
       if (!command.quiet) {
         out << "\nprofile written: " << command.profile_file << " (" << result.profile->axes.size()
             << " axes)\n";

@@ -78,6 +78,17 @@ std::string RefitResult::summary_table() const {
       out << "  bandwidth    " << fmt("%.0f", a.compensator->bandwidth_hz) << " Hz compensated, "
           << fmt("%.1f", a.compensator->uncompensated_bandwidth_hz)
           << " Hz uncompensated, noise gain " << fmt("%.2f", a.compensator->noise_rms_gain) << "\n";
+      if (const auto& m = a.compensator->measured) {
+        out << "  measured     " << fmt("%.0f", m->bandwidth_hz)
+            << " Hz on the measured FRF (coherent to " << fmt("%.0f", m->reliable_max_hz) << " Hz"
+            << (m->left_band ? ", leaves ±10 % at " + fmt("%.0f", m->first_outside_hz) + " Hz"
+                             : std::string())
+            << ")"
+            << (m->bandwidth_hz < 0.9 * a.compensator->bandwidth_hz
+                    ? "  — WARNING: more than 10 % below the fitted model's figure"
+                    : "")
+            << "\n";
+      }
     }
     out << "  time         " << fmt("%.2f", a.times.total()) << " s (sweep "
         << fmt("%.2f", a.times.sweep_s) << ", FRF " << fmt("%.2f", a.times.frf_s) << ", modal "

@@ -39,7 +39,7 @@ struct SelectionOptions {
   // A search pair that ends on ζ = max_mode_damping may become a mode (docs/modal-fit.md §6,
   // "Weak modes"): if the fit with it as a mode is as good and the diagram supports it.
   bool confirm_search_modes = true;
-  std::vector<double> search_damping_ratios = {0.5, 0.9, 1.5};
+  std::vector<double> search_damping_ratios = {0.5, 0.9};
 
   // --- overrides (none by default) ---
   // Exactly this many modes: the most significant (BIC gain) if more were found, else the best

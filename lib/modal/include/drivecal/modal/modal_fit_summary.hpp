@@ -13,6 +13,9 @@
 
 namespace drivecal::modal {
 
+// Upper end of the roll-off check above the band, relative to band_max.
+inline constexpr double kRolloffCheckFactor = 10.0;
+
 enum class ClusterDecision {
   mode,         // in the model as a physical mode
   damped_pair,  // in the model as a heavily damped pair
@@ -39,6 +42,9 @@ struct ModeReport {
 struct ModalFitSummary {
   double band_min_hz = 0;
   double band_max_hz = 0;
+  // Up to where the data measure |G| well enough to confirm a compensated response
+  // (WeightedFrf::trusted_max_hz): the compensator claims its bandwidth only up to it.
+  double trusted_max_hz = 0;
   std::size_t lines = 0;
   double window_decay_rate_per_s = 0;  // 1/τ removed from every pole
   std::vector<int> orders;
@@ -65,6 +71,13 @@ struct ModalFitSummary {
   // sqrt(Σ γ² |G − H|²/|H|² / Σ γ²) over the band, and the largest |G − H|/|H| where γ² ≥ 0.9.
   double rms_relative_error = 0;
   double max_relative_error = 0;
+  // λ of the prior on the normalised residues at the end (WeightedFrf::residue_prior_weight).
+  double residue_prior_weight = 0;
+  // The model above the band, where nothing was measured: max |G(f)| / |G(band_max)| over
+  // f in [band_max, kRolloffCheckFactor·band_max] (warned about when > 1: the model rises where a
+  // drive's G falls), and |G| / |G(band_max)| at the check range's end.
+  double above_band_peak_ratio = 0;
+  double above_band_end_ratio = 0;
   std::vector<std::string> warnings;
 
   std::string brief_report() const;

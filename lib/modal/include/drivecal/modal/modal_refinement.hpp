@@ -29,13 +29,25 @@ struct RefinementOptions {
   double frequency_bound = 0.05;
   // Lower bound of every ζ, keeping the refined poles stable (ζ > 0).
   double min_damping_ratio = 1e-4;
-  // Upper bound of a damped pair's ζ and bounds of ω, p of damped pairs and real poles relative to
-  // the band: [band_min/term_band_factor_low, band_max·term_band_factor]. Below the band nothing
-  // is measured: a term allowed to move there bends G between 0 Hz and the band's lower edge
-  // unseen, and a compensator built on it is wrong exactly where the force is quasi-static.
-  double max_pair_damping = 5.0;
+  // Damping of the damped pairs: ζ in [min_pair_damping, max_pair_damping] (min_pair_damping at
+  // most the modes' upper bound max_mode_damping; ζ ≤ 1: complex or critically damped poles, so
+  // that both poles of a pair obey the frequency bounds below; an overdamped pair's slow pole
+  // would lie up to 2ζ times below its ω, where nothing bounds it. Two real poles are two real
+  // pole terms). A damped pair down to ζ = 0.15 is a heavily damped pole the diagram did not
+  // stabilise (at the noisy top of the band a ζ = 0.2 pole moves more than the clusters' 1 %
+  // between orders); it is kept as a non-modal term, not reported as a mode.
+  double min_pair_damping = 0.15;
+  double max_pair_damping = 1.0;
+  // Bounds of ω, p of damped pairs and real poles relative to the band:
+  // [band_min/term_band_factor_low, band_max·term_band_factor]. Below the band nothing is
+  // measured: a term allowed to move there bends G between 0 Hz and the band's lower edge unseen,
+  // and a compensator built on it is wrong exactly where the force is quasi-static. The same holds
+  // at the band's lowest lines, which an impulse FRF measures least well (leakage of the record and
+  // windows, which the coherence does not show: a few per cent of bias were seen at the first line
+  // with γ² = 0.999): a term there is seen from one side only. term_band_factor_low = 1/3 keeps
+  // every non-modal term at least three times the lowest line's frequency.
   double term_band_factor = 10.0;
-  double term_band_factor_low = 1.0;
+  double term_band_factor_low = 1.0 / 3.0;
   // Standard deviations from ceres::Covariance (scaled by the residual variance, see the doc).
   bool compute_covariance = true;
 

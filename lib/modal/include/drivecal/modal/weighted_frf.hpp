@@ -28,14 +28,27 @@ struct WeightingOptions {
   // Fit band. None: from the lowest line, and up to the automatic upper end below.
   std::optional<double> band_min_hz;
   std::optional<double> band_max_hz;
-  // Automatic upper end: the highest line at which the coherence, averaged over
-  // auto_band_smoothing_lines lines around it, is still ≥ auto_band_min_coherence, and at most
-  // auto_band_max_hz: the compensator's band of interest (a 250 Hz bandwidth target) with a
-  // factor of two, below the drive's own high-frequency dynamics (coupling mode, sampled loops)
-  // that a wider band would force the fit to model.
+  // Automatic upper end: where the coherence is lost for good. The local coherence of a line is
+  // the median γ² over the lines within a relative distance auto_band_relative_width of its
+  // frequency, f/(1 + r) … f·(1 + r), and over at least auto_band_smoothing_lines lines centred on
+  // it. Scanning up from the first line whose local coherence reaches auto_band_min_coherence, the
+  // band ends at the last line before the local coherence first falls below it. The median over a
+  // relative window ignores an anti-resonance's narrow dip (a few per cent of f wide) and the
+  // chance lines of high γ² among pure noise (with few averages a noise line has γ² ≥ 0.5 now and
+  // then) that a short average would take for data. At most auto_band_max_hz: the compensator's
+  // band of interest (a 250 Hz bandwidth target) with a factor of two, below the drive's own
+  // high-frequency dynamics (coupling mode, sampled loops) that a wider band would force the fit to
+  // model.
   double auto_band_min_coherence = 0.5;
   double auto_band_max_hz = 500.0;
+  double auto_band_relative_width = 0.1;
   std::size_t auto_band_smoothing_lines = 5;
+  // The trusted band (WeightedFrf::trusted_max_hz): up to where one line of the FRF measures |G|
+  // to this relative error (1σ) or better, var Ĥ1/|H|² ≈ (1 − γ²)/(2 n_d γ²), i.e. where the local
+  // coherence (as above) is ≥ 1/(1 + 2 n_d e²) (0.83 for n_d = 10 averages and e = 10 %). Above
+  // it the data cannot confirm a compensated response within ±10 %, and the fit, which follows
+  // the noise there, was seen 10–20 % off the true |G| (γ² 0.45–0.8 on the simulated machine).
+  double trusted_relative_error = 0.1;
   // ε of the coherence weight, > 0.
   double coherence_epsilon = 1e-3;
   // Weight the relative error (divide by |H|); false: the absolute error.
@@ -56,9 +69,18 @@ struct WeightedFrf {
   std::vector<double> weight;           // w_f above
   double band_min_hz = 0;
   double band_max_hz = 0;
+  // The trusted band's upper end (WeightingOptions::trusted_relative_error), ≤ band_max_hz;
+  // band_max_hz when the data have no coherence or no number of averages.
+  double trusted_max_hz = 0;
   double magnitude_floor = 0;  // floor of the relative weight's |H|
   // 1/τ of the exponential window, 1/s (0: none). The data is G(s + 1/τ) at s = j2πf.
   double window_decay_rate_per_s = 0;
+  // λ of the Gaussian prior on the normalised residues (a = α/ω², b = β/ω of each pair, c = r/p of
+  // each real pole, and D; residue_fit.hpp): the least squares gain the rows λ·a, λ·b, λ·c, λ·D.
+  // 0: none (make_weighted_frf leaves it 0; fit_modal_model sets it, docs/modal-fit.md §7).
+  double residue_prior_weight = 0;
+  // λ_D of the same prior on the direct term D (its row λ_D·D instead of λ·D).
+  double direct_term_prior_weight = 0;
 
   std::size_t size() const noexcept { return frequency_hz.size(); }
 };

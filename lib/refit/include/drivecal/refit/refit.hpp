@@ -12,6 +12,7 @@
 // with a warning). Works on any contract-conformant capture: nothing depends on who wrote it.
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <string>
@@ -96,5 +97,14 @@ RefitResult refit_capture(const std::filesystem::path& capture_file,
 // The same on a capture already read (`sha256` goes into the provenance as given).
 RefitResult refit_capture(const capture::Capture& capture, const std::string& sha256,
                           const RefitOptions& options = {});
+
+// The profile document `drivecal refit` writes: profile::profile_to_json of result.profile plus
+// the extension fields of each axis's validation (docs/profile-format.md): measured_bandwidth_hz
+// (the compensator on the measured FRF, docs/compensator.md "Validation on the measured FRF") and
+// measured_band_max_hz (where the coherence ends that check). InputError without a profile.
+nlohmann::ordered_json profile_document(const RefitResult& result);
+// Writes it through a temporary in the same directory and a rename (as
+// profile::write_profile_file).
+void write_profile(const RefitResult& result, const std::string& file_name);
 
 }  // namespace drivecal::refit

@@ -1,0 +1,117 @@
+#pragma once
+// Validation of a compensator on the MEASURED FRF (docs/compensator.md, "Validation on the measured
+// FRF"). validation.bandwidth_hz is the contract's criterion on the fitted model; the fit
+// extrapolates and errs, and the compensator inverts it. This check puts the measured H1 in the
+// model's place where the data can tell:
+//
+//   ρ_k = C(e^{jω_k T}) · G_fit(jω_k) · H1_k / G_fit(jω_k + σ_w)                           (V1)
+//
+// (σ_w = 1/τ of the exponential window: the data are G(jω + σ_w), the fit is the window-free G,
+// so H1_k / G_fit(jω_k + σ_w) is the fit's error measured on line k and ρ_k the compensated
+// response with that error; σ_w = 0: ρ_k = C·H1_k.) The random error of one line of H1 from n_d
+// averages (Bendat & Piersol, normalised random error of |Ĥ|):
+//
+//   e_k = sqrt((1 − γ_k²) / (2 n_d γ_k²))                                                    (V2)
+//
+// and ρ is averaged over a window of lines around each line, weighted by 1/e_k², which gives R_k
+// and its error ε_k = (Σ 1/e_j²)^(−1/2). Each side of the window starts at the relative half-width
+// w (at least `min_lines` lines in all) and widens, up to w_max, until it alone carries an error
+// ≤ √2·max_relative_error: a few lines of low coherence (an anti-resonance) are bridged by their
+// neighbours, a point with good data on one side only (the coherence lost above it) is not (a side
+// that reaches the FRF's first or last line has nothing more to borrow and counts as supported).
+// Scanning up from the lowest line, a point is reliable while both sides reach their error and
+// ε_k ≤ max_relative_error; the measured bandwidth is the frequency where |R| first leaves
+// 1 ± tolerance (interpolated between the two lines), and the scan stops at the first unreliable
+// point (reliable_max_hz, the coherence-limited upper end: beyond it the data cannot confirm a
+// ±10 % band).
+
+#include <complex>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "drivecal/compensator/state_space.hpp"
+#include "drivecal/frf/frf_data.hpp"
+#include "drivecal/modal/modal_model.hpp"
+
+namespace drivecal::compensator {
+
+struct MeasuredValidationOptions {
+  double tolerance = 0.10;  // the contract's ±10 %, in (0, 1)
+  // w: relative half-width of the averaging window, f/(1 + w) … f·(1 + w), in [0, 0.5].
+  double smoothing_relative_width = 0.03;
+  // w_max: how far each side of the window may widen to reach its error, in [w, 0.5].
+  double max_smoothing_relative_width = 0.1;
+  std::size_t min_lines = 3;  // lines averaged at least (odd counts centre on the line), ≥ 1
+  // A point is reliable while the error ε of its averaged ratio is at most this (1σ, relative):
+  // 0.025 puts the band's edge 4σ from a correct response, so noise alone rarely fails a point.
+  double max_relative_error = 0.025;
+  // The check starts at the first reliable line if that lies at or below this frequency, else
+  // nothing is verified. The lowest lines of a short record (a 1 s window of a traversing axis)
+  // can be unreliable; below ~10 Hz the compensated response is held at 1 by construction
+  // (C(1)·G(0) = 1, the model's criterion covers it), so the check may start above them.
+  double max_start_hz = 10.0;
+  // Correct the data for the exponential window with the fit (V1); false: ρ = C·H1.
+  bool correct_exponential_window = true;
+  void validate() const;  // InputError naming the field
+};
+
+struct MeasuredValidation {
+  // Up to where |C·H1| (V1) stays within 1 ± tolerance, at most reliable_max_hz; 0 when the first
+  // line is outside or unreliable.
+  double bandwidth_hz = 0.0;
+  // The last reliable point before the first unreliable one (or the last line checked): the
+  // coherence-limited upper end of the check. 0: not even the first line is reliable.
+  double reliable_max_hz = 0.0;
+  double reliable_min_hz = 0.0;  // where the check started (the first reliable line)
+  // Whether the response left the band at a reliable point (else the bandwidth is the reliable
+  // end: the machine may have more, but no more is verified).
+  bool left_band = false;
+  double first_outside_hz = 0.0;            // the first reliable point outside the band (left_band)
+  double magnitude_at_first_outside = 0.0;  // |R| there
+  double worst_deviation = 0.0;             // max ||R| − 1| over the reliable points checked
+  std::size_t lines_checked = 0;
+  // Per reliable point checked, for reports: frequency, |R|, ε.
+  std::vector<double> frequency_hz, magnitude, relative_error;
+  std::string brief_report() const;
+};
+
+// The check of (V1)–(V2) on one measured FRF, prepared once (the lines' data ratios, weights,
+// windows and reliability do not depend on the compensator) and applied to many compensators (the
+// tuning). `measured`: H1, coherence, averages, exponential_window_tau_s; `fit`: the fitted model.
+// Lines above `max_frequency_hz` (the compensator's Nyquist frequency) are not checked. With fewer
+// than two averages the coherence says nothing about the noise: every line is unreliable
+// (bandwidth 0). InputError for invalid options or an FRF whose vectors disagree in length.
+class MeasuredFrfCheck {
+ public:
+  MeasuredFrfCheck(const frf::FrfData& measured, const modal::ModalModel& fit,
+                   double max_frequency_hz, const MeasuredValidationOptions& options = {});
+
+  // `compensator` SISO, discrete. Stops at the first violation when `stop_at_first_outside` (the
+  // tuning needs no more), else checks every reliable point.
+  MeasuredValidation check(const DiscreteStateSpace& compensator,
+                           bool stop_at_first_outside = false) const;
+
+  // The coherence-limited upper end (independent of the compensator).
+  double reliable_max_hz() const noexcept { return reliable_max_hz_; }
+
+ private:
+  MeasuredValidationOptions options_;
+  std::vector<double> frequency_hz_;        // lines checked (up to max_frequency_hz)
+  std::vector<std::complex<double>> data_;  // G_fit(jω)·H1/G_fit(jω + σ_w) per line
+  std::vector<double> weight_;              // 1/e² (V2)
+  std::vector<std::size_t> lo_, hi_;        // the averaging window of each point, [lo, hi]
+  std::vector<double> error_;               // ε of each point
+  std::size_t first_point_ = 0;             // the first reliable point
+  std::size_t reliable_points_ = 0;         // one past the last reliable point (0: none)
+  double reliable_min_hz_ = 0.0;            // points before the first unreliable one
+  double reliable_max_hz_ = 0.0;
+};
+
+// One-shot: MeasuredFrfCheck(measured, fit, Nyquist of the compensator, options).check(...).
+MeasuredValidation validate_on_measured_frf(const DiscreteStateSpace& compensator,
+                                            const frf::FrfData& measured,
+                                            const modal::ModalModel& fit,
+                                            const MeasuredValidationOptions& options = {});
+
+}  // namespace drivecal::compensator

@@ -123,6 +123,32 @@ TEST(ChatterDetector, FindsAGrowingNonHarmonicLineAtItsFrequencyWithinABoundedDe
   EXPECT_GT(e.peak_indicator, 3.0);
 }
 
+// 2000 rev/min, four flutes: at 213.2 Hz the band [f/1.25, 1.25 f] holds only the weak runout
+// lines 6n and 7n, while the 2nd tooth harmonic (266.7 Hz, amplitude 50) lies just outside it.
+// A steady line 1/200 of that harmonic's power is forced vibration (afc_steps.nc's raster line on
+// virtual-tnc): no event. The same line at a third of the bracketing harmonics' power is found.
+TEST(ChatterDetector, ALineWeakAgainstTheBracketingToothHarmonicsIsNoChatter) {
+  for (const double amplitude : {3.5, 50.0}) {
+    SCOPED_TRACE(amplitude);
+    SyntheticCut cut;
+    cut.flutes = 4;
+    cut.rpm = 2000.0;
+    cut.chatter_hz = 213.2;
+    cut.chatter_onset_s = 0.0;
+    cut.chatter_initial = amplitude;
+    cut.chatter_cap = amplitude;
+    cut.chatter_growth_per_s = 0.0;
+    const Outcome out = run(cut, options(), 3.0);
+    if (amplitude < 10.0) {
+      EXPECT_TRUE(out.events.empty());
+      EXPECT_LT(out.max_indicator_judged, 0.1);
+    } else {
+      ASSERT_EQ(out.events.size(), 1u);
+      EXPECT_NEAR(out.events.front().dominant_frequency_hz, cut.chatter_hz, 1.0);
+    }
+  }
+}
+
 TEST(ChatterDetector, AChatterLineBetweenSpindleHarmonicsOfAFourFluteToolIsFound) {
   SyntheticCut cut;
   cut.flutes = 4;

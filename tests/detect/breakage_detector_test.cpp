@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -398,6 +399,57 @@ TEST(BreakageDetectorOptions, RejectsABadThresholdNamingTheField) {
   none.use_torque = false;
   none.use_resultant = false;
   EXPECT_THROW(BreakageDetector{none}, InputError);
+}
+
+// A steady cut of 2.5 N·m (measured = virtual) with a 0.3 s pause of the judgements in the
+// middle. Paused with `hold`, the periods are skipped as held and the idle torque is never
+// learnt (the cut is no air); paused the old way, by clearing `engaged`, the learner takes the
+// cutting torque for the idle level and the cut afterwards reads as a lost tip (the monitor's
+// afc_steps.nc false alarm; positive control).
+TEST(BreakageDetector, AHoldPausesTheJudgementsWithoutLearningTheCutAsIdleTorque) {
+  for (const bool use_hold : {true, false}) {
+    SCOPED_TRACE(use_hold ? "hold" : "engaged cleared");
+    BreakageDetectorOptions o;
+    o.use_resultant = false;
+    BreakageDetector d(o);
+    const double dt = 1e-4, omega = 200.0;
+    int held = 0, judged_after = 0, tip_losses = 0;
+    double max_idle = 0.0;
+    for (int k = 0; k < 15000; ++k) {
+      const double t = k * dt;
+      DetectorSample s;
+      s.t_s = t;
+      s.tool = 1;
+      s.flutes = 4;
+      s.spindle_angle_rad = std::fmod(omega * t, 2.0 * std::numbers::pi);
+      s.spindle_speed_rad_per_s = omega;
+      s.torque_valid = true;
+      s.torque_Nm = 2.5;
+      s.reference.located = true;
+      s.reference.engaged = true;
+      s.reference.mean_torque_Nm = 2.5;
+      const bool pause = t >= 0.5 && t < 0.8;
+      if (pause && use_hold) s.hold = true;
+      if (pause && !use_hold) s.reference.engaged = false;
+      const DetectorOutput& out = d.push(s);
+      max_idle = std::max(max_idle, out.idle_torque_Nm);
+      if (out.has_event && out.event.type == EventType::kTipLoss) ++tip_losses;
+      if (!out.window_complete) continue;
+      if (out.skip == SkipReason::kHeld) ++held;
+      if (t > 0.9 && out.judged) ++judged_after;
+    }
+    if (use_hold) {
+      EXPECT_GT(held, 30);  // 0.3 s at 4 periods per 31 ms
+      EXPECT_EQ(max_idle, 0.0);
+      EXPECT_GT(judged_after, 50);
+      EXPECT_EQ(tip_losses, 0);
+      EXPECT_STREQ(to_string(SkipReason::kHeld), "held");
+    } else {
+      EXPECT_EQ(held, 0);
+      EXPECT_GT(max_idle, 2.0);
+      EXPECT_EQ(tip_losses, 1);
+    }
+  }
 }
 
 }  // namespace

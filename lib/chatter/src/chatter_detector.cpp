@@ -244,13 +244,16 @@ void ChatterDetector::evaluate() noexcept {
     // frequency, so the ratio does not depend on the transfer function from the cut to the
     // signal. Each harmonic's line power from its strongest bin within ±1 bin of k·base (base:
     // the spindle frequency when its harmonics are resolved, else the tooth frequency), over the
-    // whole spectrum (not only the search band).
+    // whole spectrum (not only the search band). The two tooth harmonics that bracket the line,
+    // k·f_t ≤ f < (k + 1)·f_t, always count: regenerative chatter lies between them
+    // (f_c = f_t (k + ε/2π)), and where the band is narrower than the tooth spacing (f below
+    // f_t / (r − 1)) it may otherwise hold only the weak runout lines, so that whether the
+    // strong tooth harmonic next to the line counts would hang on a band edge (docs/chatter.md
+    // section 2, step 5).
     double forced = 0.0;
     const double base = spindle_hw >= 0.0 ? r.spindle_hz : r.tooth_frequency_hz;
     if (turning && base > 0.0) {
-      const double lo = r.dominant_frequency_hz / options_.forced_band_ratio;
-      const double hi = r.dominant_frequency_hz * options_.forced_band_ratio;
-      for (double order = std::max(1.0, std::ceil(lo / base)); order * base <= hi; order += 1.0) {
+      auto add = [&](double order) {
         const auto centre = static_cast<long>(std::lround(order * base / df));
         double strongest = 0.0;
         for (long k = centre - 1; k <= centre + 1; ++k) {
@@ -259,6 +262,21 @@ void ChatterDetector::evaluate() noexcept {
           }
         }
         forced += std::max(0.0, (strongest - noise) * kHannPeakToLine);
+      };
+      const double lo = r.dominant_frequency_hz / options_.forced_band_ratio;
+      const double hi = r.dominant_frequency_hz * options_.forced_band_ratio;
+      const double first = std::max(1.0, std::ceil(lo / base));
+      double last = first - 1.0;
+      for (double order = first; order * base <= hi; order += 1.0) {
+        add(order);
+        last = order;
+      }
+      // The bracketing tooth harmonics, in orders of base (N per tooth harmonic when base is the
+      // spindle frequency), unless the band already counted them.
+      const double per_tooth = std::max(1.0, std::round(r.tooth_frequency_hz / base));
+      const double k = std::floor(r.dominant_frequency_hz / (per_tooth * base));
+      for (const double order : {k * per_tooth, (k + 1.0) * per_tooth}) {
+        if (order >= 1.0 && (order < first || order > last)) add(order);
       }
     }
     r.forced_power = forced;

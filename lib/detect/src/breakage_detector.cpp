@@ -33,6 +33,8 @@ const char* to_string(SkipReason reason) noexcept {
       return "spindle_slow";
     case SkipReason::kLatched:
       return "latched";
+    case SkipReason::kHeld:
+      return "held";
   }
   return "unknown";
 }
@@ -143,7 +145,7 @@ bool BreakageDetector::previous_revolution_steady(int n, int back, const bool ju
   double lo[2] = {0.0, 0.0}, hi[2] = {0.0, 0.0};
   for (int i = 0; i < need; ++i) {
     const ToothPeriod& p = acc_.period(i);
-    if (!p.all_located || !p.all_engaged || p.samples == 0 ||
+    if (!p.all_located || !p.all_engaged || p.any_held || p.samples == 0 ||
         p.min_speed_rad_per_s < options_.min_spindle_speed_rad_per_s) {
       return false;
     }
@@ -175,12 +177,13 @@ void BreakageDetector::evaluate(const DetectorSample& s) noexcept {
     return;
   }
   // The virtual model decides whether this revolution can be judged.
-  bool located = true, engaged = true;
+  bool located = true, engaged = true, held = false;
   double min_speed = acc_.period(0).min_speed_rad_per_s;
   for (int i = 0; i < need; ++i) {
     const ToothPeriod& p = acc_.period(i);
     located = located && p.all_located && p.samples > 0;
     engaged = engaged && p.all_engaged;
+    held = held || p.any_held;
     min_speed = std::min(min_speed, p.min_speed_rad_per_s);
   }
   // Per channel: valid samples, revolution means, scale (D2), change of the virtual load.
@@ -238,6 +241,8 @@ void BreakageDetector::evaluate(const DetectorSample& s) noexcept {
     skip = SkipReason::kNotLocated;
   } else if (!engaged) {
     skip = SkipReason::kAir;
+  } else if (held) {
+    skip = SkipReason::kHeld;
   } else if (min_speed < options_.min_spindle_speed_rad_per_s) {
     skip = SkipReason::kSpindleSlow;
   } else if (!any_valid) {

@@ -101,6 +101,7 @@ void ToothPeriodAccumulator::add_to_bin(const DetectorSample& s, double torque_o
   b.vr_max = std::max(b.vr_max, vr);
   b.all_located = b.all_located && r.located;
   b.all_engaged = b.all_engaged && r.located && r.engaged;
+  b.any_held = b.any_held || s.hold;
   b.ahead_engaged = b.ahead_engaged && r.ahead_known && r.ahead_engaged;
   b.ahead_t = std::min(b.ahead_t, at);
   b.ahead_r = std::min(b.ahead_r, ar);
@@ -201,6 +202,7 @@ void ToothPeriodAccumulator::build_periods(std::int64_t next_bin) noexcept {
       p.virtual_resultant_max_N = std::max(p.virtual_resultant_max_N, b.vr_max);
       p.all_located = p.all_located && b.all_located;
       p.all_engaged = p.all_engaged && b.all_engaged;
+      p.any_held = p.any_held || b.any_held;
       p.ahead_engaged = p.ahead_engaged && b.ahead_engaged;
       p.ahead_min_torque_Nm = std::min(p.ahead_min_torque_Nm, b.ahead_t);
       p.ahead_min_resultant_N = std::min(p.ahead_min_resultant_N, b.ahead_r);

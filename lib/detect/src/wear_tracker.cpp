@@ -144,7 +144,7 @@ void WearTracker::evaluate(const DetectorSample& s, ToolWearState& t) noexcept {
   if (acc_.available() < need) return;
   for (int i = 0; i < need; ++i) {
     const ToothPeriod& p = acc_.period(i);
-    if (!p.all_located || !p.all_engaged || p.samples == 0 ||
+    if (!p.all_located || !p.all_engaged || p.any_held || p.samples == 0 ||
         p.min_speed_rad_per_s < options_.min_spindle_speed_rad_per_s) {
       return;
     }

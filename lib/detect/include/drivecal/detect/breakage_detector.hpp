@@ -51,6 +51,7 @@ enum class SkipReason : std::uint8_t {
   kBelowFloor,       // the virtual load was below every enabled channel's floor
   kSpindleSlow,      // the spindle turned slower than min_spindle_speed_rad_per_s
   kLatched,          // judged but every event type is latched (after a tip loss)
+  kHeld,             // a sample had DetectorSample::hold (the caller paused the judgements)
 };
 const char* to_string(SkipReason reason) noexcept;
 

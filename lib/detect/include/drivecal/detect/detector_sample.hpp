@@ -64,6 +64,12 @@ struct DetectorSample {
   bool resultant_valid = false;  // an estimated tool-tip force is available
   double resultant_N = 0.0;      // |(F_x, F_y)| of estimation::ForceEstimate::tool_tip_force_N
   VirtualReference reference;    // ignored by BaselineDetector
+  // The caller pauses the judgements for this sample (the monitor: a motion transient of the
+  // force estimate, a chatter event): its tooth period is not judged (SkipReason::kHeld) and the
+  // wear tracker skips it, but the sample is NOT air — the idle-torque learner keeps following
+  // reference.engaged (the virtual model), so a pause in a cut never learns the cutting torque as
+  // the idle level. Ignored by BaselineDetector.
+  bool hold = false;
 };
 
 }  // namespace drivecal::detect

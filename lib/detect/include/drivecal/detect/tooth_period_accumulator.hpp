@@ -46,6 +46,7 @@ struct ToothPeriod {
   double virtual_resultant_min_N = 0.0, virtual_resultant_max_N = 0.0;
   bool all_located = false;  // every sample had a located reference
   bool all_engaged = false;  // every sample's reference was engaged
+  bool any_held = false;     // a sample had DetectorSample::hold (the caller paused judging)
   // Every sample had a lookahead that was engaged (VirtualReference::ahead_*), and the smallest
   // lookahead loads (at the override).
   bool ahead_engaged = false;
@@ -86,7 +87,7 @@ class ToothPeriodAccumulator {
     double torque_sum = 0.0, resultant_sum = 0.0;
     double virtual_torque_sum = 0.0, virtual_resultant_sum = 0.0;
     double vt_min = 0.0, vt_max = 0.0, vr_min = 0.0, vr_max = 0.0;
-    bool all_located = true, all_engaged = true, ahead_engaged = true;
+    bool all_located = true, all_engaged = true, ahead_engaged = true, any_held = false;
     double ahead_t = 0.0, ahead_r = 0.0;
     double min_speed = 0.0;
     double t_start = 0.0, t_end = 0.0;

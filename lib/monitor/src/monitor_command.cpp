@@ -336,16 +336,24 @@ json summary_to_json(const SessionSummary& s, const process::ProcessData& data,
       {"breakage_judged", p.breakage_judged}};
   if (s.has_dynamometer && s.validation.samples > 0) {
     const ValidationStats& v = s.validation;
-    j["validation"] = {{"samples", v.samples},
-                       {"feed_peak_N", v.feed_peak_N},
-                       {"feed_rms_error_N", v.feed_rms_error_N},
-                       {"feed_nrms", v.feed_nrms},
-                       {"feed_rms_error_uncompensated_N", v.feed_rms_error_uncompensated_N},
-                       {"feed_nrms_uncompensated", v.feed_nrms_uncompensated},
-                       {"torque_samples", v.torque_samples},
-                       {"torque_peak_Nm", v.torque_peak_Nm},
-                       {"torque_rms_error_Nm", v.torque_rms_error_Nm},
-                       {"torque_nrms", v.torque_nrms}};
+    j["validation"] = {
+        {"samples", v.samples},
+        {"feed_peak_N", v.feed_peak_N},
+        {"feed_rms_error_N", v.feed_rms_error_N},
+        {"feed_nrms", v.feed_nrms},
+        {"feed_rms_error_uncompensated_N", v.feed_rms_error_uncompensated_N},
+        {"feed_nrms_uncompensated", v.feed_nrms_uncompensated},
+        {"band_limit_hz", v.band_limit_hz},
+        {"feed_peak_band_limited_N", v.feed_peak_band_limited_N},
+        {"feed_rms_error_band_limited_N", v.feed_rms_error_band_limited_N},
+        {"feed_nrms_band_limited", v.feed_nrms_band_limited},
+        {"feed_rms_error_uncompensated_band_limited_N",
+         v.feed_rms_error_uncompensated_band_limited_N},
+        {"feed_nrms_uncompensated_band_limited", v.feed_nrms_uncompensated_band_limited},
+        {"torque_samples", v.torque_samples},
+        {"torque_peak_Nm", v.torque_peak_Nm},
+        {"torque_rms_error_Nm", v.torque_rms_error_Nm},
+        {"torque_nrms", v.torque_nrms}};
   } else {
     j["validation"] = nullptr;
   }
@@ -395,8 +403,14 @@ int run_monitor(const MonitorCommand& c, std::ostream& log) {
     }
     if (spindle) spindle->validate("spindle");
     po.spindle = spindle;
-    if (spindle)
+    if (spindle) {
       po.wear.use_resultant = false;  // the torque ratio is unbiased (sample_processor.hpp)
+      // Breakage and tip loss on the torque alone: per tooth period the sensorless |F_xy| scatters
+      // by ±30–100 N (residual σ ≈ 0.2–0.4 at 150–300 N), the torque by ≈ ±0.05–0.1 N·m
+      // (σ ≈ 0.03); inverse-variance weights would give the force channel ~1 % (docs/monitor.md,
+      // "afc_steps.nc false alarms").
+      po.breakage.use_resultant = false;
+    }
     po.chatter_enabled = c.chatter_enabled;
     po.wear.default_limit_ratio = limits.defaults.wear_limit_ratio;
     for (const auto& t : limits.tools) po.wear.limits.push_back({t.tool, t.wear_limit_ratio});
@@ -632,7 +646,13 @@ int run_monitor(const MonitorCommand& c, std::ostream& log) {
   if (!summary_json["validation"].is_null()) {
     out << "Feed force vs dynamometer: NRMS " << summary.validation.feed_nrms * 100
         << " % of the peak " << summary.validation.feed_peak_N << " N (uncompensated "
-        << summary.validation.feed_nrms_uncompensated * 100 << " %)\n";
+        << summary.validation.feed_nrms_uncompensated * 100 << " %)";
+    if (summary.validation.band_limit_hz > 0.0) {
+      out << "; below " << summary.validation.band_limit_hz
+          << " Hz: " << summary.validation.feed_nrms_band_limited * 100 << " % (uncompensated "
+          << summary.validation.feed_nrms_uncompensated_band_limited * 100 << " %)";
+    }
+    out << "\n";
   }
   out << "Per sample " << summary.timing.per_sample_wall_us << " µs processing ("
       << summary.timing.per_sample_cpu_us << " µs CPU with polling); block latency p50 "

@@ -30,6 +30,10 @@ constexpr std::size_t kTransientLookStates = 4;
 constexpr double kMotionTransientHold_s = 0.15;
 // Validation ring: longest estimate delay handled, samples.
 constexpr std::size_t kValidationRing = 4096;
+// Band-limited validation: Q of the two sections of a 4th-order Butterworth low-pass
+// (1/(2 cos(π/8)), 1/(2 cos(3π/8))), and the settling time after a reset in periods of the corner.
+constexpr std::array<double, 2> kButterworth4Q = {0.54119610014619701, 1.3065629648763766};
+constexpr double kBandSettlePeriods = 5.0;
 
 // /signals columns the processor fills, in this order (standard ones first, then extras).
 enum SignalColumn : std::size_t {
@@ -221,6 +225,25 @@ SampleProcessor::SampleProcessor(const profile::Profile& profile, const process:
   block_first_t_s_.assign(data.blocks.size(), std::nan(""));
   dyn_ring_.assign(kValidationRing, {0.0, 0.0, 0.0});
   dyn_mask_ = kValidationRing - 1;
+  // Band limit of the validation: the lower validated bandwidth of the feed axes X and Y.
+  const double band_hz = std::min(profile.axis("X").validation.bandwidth_hz,
+                                  profile.axis("Y").validation.bandwidth_hz);
+  if (band_hz > 0.0 && band_hz < 0.5 * options_.sample_rate_hz) {
+    validation_.band_limit_hz = band_hz;
+    // Bilinear transform with the corner pre-warped: K = tan(π f_c / f_s).
+    const double K = std::tan(std::numbers::pi * band_hz / options_.sample_rate_hz);
+    for (std::size_t q = 0; q < 2; ++q) {
+      const double n = 1.0 / (1.0 + K / kButterworth4Q[q] + K * K);
+      Biquad& b = band_sections_[q];
+      b.b0 = K * K * n;
+      b.b1 = 2.0 * b.b0;
+      b.b2 = b.b0;
+      b.a1 = 2.0 * (K * K - 1.0) * n;
+      b.a2 = (1.0 - K / kButterworth4Q[q] + K * K) * n;
+    }
+    band_settle_samples_ = static_cast<std::uint64_t>(
+        std::ceil(kBandSettlePeriods * options_.sample_rate_hz / band_hz));
+  }
   if (log_ != nullptr) {
     signals_table_ = log_->table(runlog::kSignalsTable);
     for (std::size_t c = 0; c < kSignalColumnCount; ++c) {
@@ -250,6 +273,16 @@ ValidationStats SampleProcessor::validation() const noexcept {
     if (v.feed_peak_N > 0.0) {
       v.feed_nrms = v.feed_rms_error_N / v.feed_peak_N;
       v.feed_nrms_uncompensated = v.feed_rms_error_uncompensated_N / v.feed_peak_N;
+    }
+  }
+  if (band_samples_ > 0) {
+    const double n = static_cast<double>(band_samples_);
+    v.feed_rms_error_band_limited_N = std::sqrt(sum_band_err2_ / n);
+    v.feed_rms_error_uncompensated_band_limited_N = std::sqrt(sum_band_err2_unc_ / n);
+    if (v.feed_peak_band_limited_N > 0.0) {
+      v.feed_nrms_band_limited = v.feed_rms_error_band_limited_N / v.feed_peak_band_limited_N;
+      v.feed_nrms_uncompensated_band_limited =
+          v.feed_rms_error_uncompensated_band_limited_N / v.feed_peak_band_limited_N;
     }
   }
   if (v.torque_samples > 0) {
@@ -301,6 +334,8 @@ void SampleProcessor::process(const RawSample& s) noexcept {
     have_angle_ = false;
     have_position_ = false;
     dyn_count_ = 0;
+    band_count_ = 0;
+    band_state_ = {};
   }
   const double T = 1.0 / options_.sample_rate_hz;
 
@@ -396,8 +431,9 @@ void SampleProcessor::process(const RawSample& s) noexcept {
     ds.reference.feed_per_tooth_m = st.feed_per_tooth_m[i];
   }
   // While chatter is detected the load pattern is the vibration's, not the virtual model's: the
-  // breakage and wear judgements pause (the reference counts as not engaged).
-  if (chatter_ && chatter_->in_chatter()) ds.reference.engaged = false;
+  // breakage and wear judgements pause (hold). The reference keeps its engagement: marking the
+  // cut as air would let the idle-torque learner take the cutting torque as the idle level.
+  if (chatter_ && chatter_->in_chatter()) ds.hold = true;
   // Motion transients: while an axis accelerates the estimate carries J_e·(a − â) (the 10 Hz
   // differentiator's lag, docs/estimation.md §2), hundreds of N at a direction change. Where the
   // estimator's inertial force or the programmed path velocity (virtual states between the
@@ -417,7 +453,7 @@ void SampleProcessor::process(const RawSample& s) noexcept {
     transient = transient || (vk - vj).norm() > kMaxPathVelocityChange_m_per_s;
   }
   if (transient) transient_until_t_s_ = s.t_s + kMotionTransientHold_s;
-  if (s.t_s < transient_until_t_s_) ds.reference.engaged = false;
+  if (s.t_s < transient_until_t_s_) ds.hold = true;
   const detect::DetectorOutput& b = breakage_.push(ds);
   if (b.window_complete) {
     ++stats_.breakage_windows;
@@ -490,6 +526,22 @@ void SampleProcessor::process(const RawSample& s) noexcept {
 
   // ---- validation against the dynamometer / true torque ----
   dyn_ring_[dyn_count_ & dyn_mask_] = {s.dynamometer_N[0], s.dynamometer_N[1], s.cutting_torque_Nm};
+  // The band-limited channels run on every sample (the filter needs the whole history), from the
+  // first sample whose delayed dynamometer value exists.
+  std::array<double, kBandChannels> band{};
+  const bool band_on =
+      validation_.band_limit_hz > 0.0 && s.has_dynamometer && dyn_count_ >= delay_samples_ && valid;
+  if (band_on) {
+    const auto& d = dyn_ring_[(dyn_count_ - delay_samples_) & dyn_mask_];
+    const std::array<double, kBandChannels> raw = {e.tool_tip_force_N.x(),
+                                                   e.tool_tip_force_N.y(),
+                                                   e.tool_tip_uncompensated_force_N.x(),
+                                                   e.tool_tip_uncompensated_force_N.y(),
+                                                   d[0],
+                                                   d[1]};
+    for (std::size_t c = 0; c < kBandChannels; ++c) band[c] = band_limit(c, raw[c]);
+    ++band_count_;
+  }
   if (dyn_count_ >= delay_samples_ && t.aligned_found && st.engaged[t.aligned_index] != 0 &&
       valid) {
     const auto& d = dyn_ring_[(dyn_count_ - delay_samples_) & dyn_mask_];
@@ -505,6 +557,16 @@ void SampleProcessor::process(const RawSample& s) noexcept {
       validation_.feed_peak_N = std::max(validation_.feed_peak_N, std::abs(dyn));
       sum_err2_ += (est - dyn) * (est - dyn);
       sum_err2_unc_ += (unc - dyn) * (unc - dyn);
+      if (band_on && band_count_ > band_settle_samples_) {
+        const double dyn_b = band[4] * ux + band[5] * uy;
+        const double est_b = band[0] * ux + band[1] * uy;
+        const double unc_b = band[2] * ux + band[3] * uy;
+        ++band_samples_;
+        validation_.feed_peak_band_limited_N =
+            std::max(validation_.feed_peak_band_limited_N, std::abs(dyn_b));
+        sum_band_err2_ += (est_b - dyn_b) * (est_b - dyn_b);
+        sum_band_err2_unc_ += (unc_b - dyn_b) * (unc_b - dyn_b);
+      }
     }
     if (s.has_cutting_torque && torque_valid) {
       // The spindle estimate has no compensator: compared with the undelayed true torque.
@@ -517,6 +579,19 @@ void SampleProcessor::process(const RawSample& s) noexcept {
   ++dyn_count_;
 
   if (log_ != nullptr) log_signals(s, e, t);
+}
+
+double SampleProcessor::band_limit(std::size_t channel, double x) noexcept {
+  double y = x;
+  for (std::size_t q = 0; q < 2; ++q) {
+    const Biquad& b = band_sections_[q];
+    auto& w = band_state_[channel][q];
+    const double out = b.b0 * y + w[0];
+    w[0] = b.b1 * y - b.a1 * out + w[1];
+    w[1] = b.b2 * y - b.a2 * out;
+    y = out;
+  }
+  return y;
 }
 
 void SampleProcessor::close_window(const RawSample& s) noexcept {

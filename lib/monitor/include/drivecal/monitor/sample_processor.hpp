@@ -109,6 +109,16 @@ struct ValidationStats {
   double feed_rms_error_uncompensated_N = 0.0;
   double feed_nrms = 0.0;  // rms error / peak
   double feed_nrms_uncompensated = 0.0;
+  // The same comparison on the band the estimate claims (docs/monitor.md, "Validation"): the
+  // estimate's and the delayed dynamometer's X/Y components through one 4th-order Butterworth
+  // low-pass at band_limit_hz = the lower of the X and Y profiles' validation.bandwidth_hz; peak
+  // and errors of the filtered signals. band_limit_hz = 0 (and the rest 0): no bandwidth known.
+  double band_limit_hz = 0.0;
+  double feed_peak_band_limited_N = 0.0;
+  double feed_rms_error_band_limited_N = 0.0;
+  double feed_rms_error_uncompensated_band_limited_N = 0.0;
+  double feed_nrms_band_limited = 0.0;
+  double feed_nrms_uncompensated_band_limited = 0.0;
   std::uint64_t torque_samples = 0;
   double torque_peak_Nm = 0.0;
   double torque_rms_error_Nm = 0.0;
@@ -172,6 +182,7 @@ class SampleProcessor {
   void log_signals(const RawSample& s, const estimation::ForceEstimate& e,
                    const TrackedState& t) noexcept;
   void close_window(const RawSample& s) noexcept;
+  double band_limit(std::size_t channel, double x) noexcept;  // one step of the low-pass
   void push_detection(const detect::DetectionEvent& e, EventSource source) noexcept;
 
   const process::ProcessData* data_;
@@ -222,6 +233,18 @@ class SampleProcessor {
   std::size_t dyn_mask_ = 0, delay_samples_ = 0;
   std::uint64_t dyn_count_ = 0;
   double sum_err2_ = 0.0, sum_err2_unc_ = 0.0, sum_torque_err2_ = 0.0;
+  // Band-limited validation: a cascade of two biquads (direct form II transposed) per channel;
+  // channels: estimate x/y, uncompensated x/y, delayed dynamometer x/y.
+  struct Biquad {
+    double b0 = 1.0, b1 = 0.0, b2 = 0.0, a1 = 0.0, a2 = 0.0;
+  };
+  static constexpr std::size_t kBandChannels = 6;
+  std::array<Biquad, 2> band_sections_{};
+  std::array<std::array<std::array<double, 2>, 2>, kBandChannels> band_state_{};
+  std::uint64_t band_count_ = 0;  // samples through the filter since the last reset
+  std::uint64_t band_settle_samples_ = 0;
+  double sum_band_err2_ = 0.0, sum_band_err2_unc_ = 0.0;
+  std::uint64_t band_samples_ = 0;
   ValidationStats validation_;
   ProcessorStats stats_;
   std::vector<double> block_first_t_s_;

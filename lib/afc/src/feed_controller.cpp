@@ -72,6 +72,7 @@ void FeedControllerOptions::validate() const {
     reject("steady_fraction", "must be in (0, 1]");
   }
   if (!finite_positive(max_rise_per_s)) reject("max_rise_per_s", "must be > 0");
+  if (stop_floor_confirmations < 1) reject("stop_floor_confirmations", "must be >= 1");
   if (!finite_positive(feedback_time_constant_s)) {
     reject("feedback_time_constant_s", "must be > 0");
   }
@@ -118,6 +119,7 @@ void FeedController::select_tool(const ToolLimits& limits, double reference) noe
   overload_since_s_ = -1.0;
   overload_reported_ = false;
   stop_reported_ = false;
+  stop_floor_count_ = 0;
 }
 
 void FeedController::reset() noexcept {
@@ -130,6 +132,7 @@ void FeedController::reset() noexcept {
   overload_since_s_ = -1.0;
   overload_reported_ = false;
   stop_reported_ = false;
+  stop_floor_count_ = 0;
   written_count_ = 0;
 }
 
@@ -321,13 +324,17 @@ ControlOutput FeedController::step(const ControlInput& input) noexcept {
       out.reaction = limits_.overload_reaction;
     }
     if (lasting) mode = ControlMode::kOverload;
-    if (measured_required < limits_.stop_floor_override && !stop_reported_) {
+    stop_floor_count_ = measured_required < limits_.stop_floor_override ? stop_floor_count_ + 1 : 0;
+    if (stop_floor_count_ >= options_.stop_floor_confirmations && !stop_reported_) {
       stop_reported_ = true;
       out.reaction = Reaction::kNcStop;
       out.stop_floor = true;
       mode = ControlMode::kOverload;
     }
-  } else if (overload_over) {
+  } else {
+    stop_floor_count_ = 0;
+  }
+  if (!overload && overload_over) {
     overload_since_s_ = -1.0;
     overload_reported_ = false;
     stop_reported_ = false;

@@ -63,6 +63,10 @@ struct FeedControllerOptions {
   double feedback_time_constant_s = 0.3;  // kFeedbackOnly: integral time constant
   double yield_tolerance = 0.1;  // operator yield when the panel is below 1 − this (AFC: 10 %)
   double load_floor_fraction = 0.05;  // loads below this · reference count as "no load"
+  // Consecutive measurements needing less than the stop floor before the NC stop (≥ 1): one
+  // control window of a sensorless estimate can carry a motion transient (an axis accelerating
+  // at an entry); a real gross overload lasts.
+  int stop_floor_confirmations = 2;
 
   // Nominal-time span of the lookahead step() needs at override `max_override`:
   // max_override · (response_delay + 3·response_lag + period).
@@ -147,6 +151,7 @@ class FeedController {
   double overload_since_s_ = -1.0;
   bool overload_reported_ = false;
   bool stop_reported_ = false;
+  int stop_floor_count_ = 0;
   std::array<double, kHistory> written_{};
   std::size_t written_count_ = 0;
   std::uint64_t steps_ = 0;

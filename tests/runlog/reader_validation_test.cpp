@@ -72,6 +72,11 @@ TEST(RunLogReader, NamesTheRowWhereTimeDecreases) {
               HasSubstr("/control/time: row 4: time is not finite"));
 }
 
+TEST(RunLogReader, AcceptsEventsOutOfTimeOrderFromSeveralProducers) {
+  // The processing and the control thread both push events: push order, not time order.
+  EXPECT_EQ(error_after([](auto& f) { f.write_value("/events/time", 1, -1.0); }), "accepted");
+}
+
 TEST(RunLogReader, RefusesRowsDisagreeingWithTheRowsAttribute) {
   EXPECT_THAT(error_after([](auto& f) { f.set_integer_attribute("/control", "rows", 31); }),
               HasSubstr("/control/"));

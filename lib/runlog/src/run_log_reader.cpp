@@ -512,7 +512,9 @@ class Validator {
       if (!std::isfinite(time[i])) {
         throw InputError("row " + std::to_string(i) + ": time is not finite", time_where);
       }
-      if (i > 0 && time[i] < time[i - 1]) {
+      // Irregular tables (rate 0: events, blocks) keep the push order of several producers
+      // (docs/run-log-format.md, "Reading"); only sampled tables must be in time order.
+      if (t.rate_hz > 0.0 && i > 0 && time[i] < time[i - 1]) {
         throw InputError("row " + std::to_string(i) + ": time decreases (" + number_text(time[i]) +
                              " after " + number_text(time[i - 1]) + ")",
                          time_where);

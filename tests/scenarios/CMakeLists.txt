@@ -21,3 +21,26 @@ if(TARGET drivecal AND TARGET virtual-tnc)
     add_dependencies(refit_scenario_test drivecal virtual-tnc)
   endif()
 endif()
+
+# drivecal-monitor end to end (issue 5 §8): the fixture commissions virtual-tnc's three axes with
+# drivecal (captures, refit) once; every monitor scenario uses that profile.
+if(TARGET drivecal AND TARGET virtual-tnc AND TARGET drivecal-monitor)
+  add_test(NAME MonitorScenarioProfile
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/make_monitor_profile.sh
+                   $<TARGET_FILE:drivecal> $<TARGET_FILE:virtual-tnc>
+                   ${PROJECT_BINARY_DIR}/scenarios/monitor-profile)
+  set_tests_properties(MonitorScenarioProfile PROPERTIES
+    FIXTURES_SETUP monitor_profile LABELS scenario TIMEOUT 600)
+  add_executable(monitor_scenario_test monitor_scenario_test.cpp process.cpp tcp_proxy.cpp)
+  target_link_libraries(monitor_scenario_test PRIVATE drivecal::acquire drivecal::lsv2client
+    drivecal::process drivecal::runlog drivecal::asio nlohmann_json::nlohmann_json
+    GTest::gtest GTest::gtest_main drivecal_warnings)
+  target_compile_definitions(monitor_scenario_test PRIVATE
+    DRIVECAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DRIVECAL_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    DRIVECAL_EXECUTABLE="$<TARGET_FILE:drivecal>"
+    DRIVECAL_MONITOR_EXECUTABLE="$<TARGET_FILE:drivecal-monitor>"
+    VIRTUAL_TNC_EXECUTABLE="$<TARGET_FILE:virtual-tnc>")
+  add_dependencies(monitor_scenario_test drivecal drivecal-monitor virtual-tnc)
+  gtest_discover_tests(monitor_scenario_test DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS scenario FIXTURES_REQUIRED monitor_profile TIMEOUT 900)
+endif()

@@ -8,8 +8,9 @@
 //                      profile's bandwidth, no alarm
 //   engagement-steps   afc_steps.nc without failures: no false alarm of the virtual-model detector
 //                      (the baseline detector's false alarms are counted and reported)
-//   tooth-breaks       one tooth breaks in the Fig. 3 slot: detected within one spindle revolution
-//   tip-breaks         the whole tip breaks off in the slot: detected within one revolution
+//   tooth-breaks       one tooth breaks in the Fig. 3 slot: detected within 1.25 revolutions of the
+//                      scripted event (one revolution + one tooth period, see below)
+//   tip-breaks         the whole tip breaks off in the slot: the same bound
 //   adaptive-feed      afc_steps.nc under control: steady error ≤ 5 % (estimate and dynamometer),
 //                      faster than the programmed feed; overshoot reported (target not met yet);
 //                      feedback-only control reported beside it
@@ -193,7 +194,12 @@ void expect_detected_within_one_revolution(const MonitorRun& r, const std::strin
   std::cout << type << ": detected after " << 1e3 * e.at("detection_delay_s").get<double>()
             << " ms = " << revolutions << " revolutions; baseline "
             << (e.at("baseline_detected").get<bool>() ? "detected" : "missed") << "\n";
-  EXPECT_LE(revolutions, 1.0);
+  // Measured from the scripted event, which virtual-tnc fires at an arbitrary spindle angle: the
+  // broken tooth next reaches the cut up to one revolution later, and its missing load is seen
+  // once that tooth period ends. So the bound here is one revolution plus one tooth period of
+  // the four-flute T1 (in lib/detect's synthetic tests: ≤ 0.78 rev after the first missed pass).
+  // A tooth that breaks in the cut (as real ones do) is within one revolution by this bound.
+  EXPECT_LE(revolutions, 1.25);
   EXPECT_EQ(r.summary.at("false_alarms").at("virtual").get<int>(), 0) << r.summary.dump(1);
 }
 

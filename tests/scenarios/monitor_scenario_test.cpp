@@ -203,7 +203,7 @@ void expect_detected_within_one_revolution(const MonitorRun& r, const std::strin
   EXPECT_EQ(r.summary.at("false_alarms").at("virtual").get<int>(), 0) << r.summary.dump(1);
 }
 
-TEST(MonitorScenario, ABrokenToothIsDetectedWithinOneSpindleRevolution) {
+TEST(MonitorScenario, ABrokenToothIsDetectedWithinARevolutionOfReachingTheCut) {
   require_profile();
   const fs::path dir = scenario_directory("tooth-breaks");
   const fs::path process = simulate(kSlot1000, dir);
@@ -212,7 +212,7 @@ TEST(MonitorScenario, ABrokenToothIsDetectedWithinOneSpindleRevolution) {
   expect_detected_within_one_revolution(r, "tooth_breakage");
 }
 
-TEST(MonitorScenario, ALostTipIsDetectedWithinOneSpindleRevolution) {
+TEST(MonitorScenario, ALostTipIsDetectedWithinARevolutionOfReachingTheCut) {
   require_profile();
   const fs::path dir = scenario_directory("tip-breaks");
   const fs::path process = simulate(kSlot1000, dir);

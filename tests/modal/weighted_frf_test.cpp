@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
+#include <numbers>
+#include <random>
+#include <vector>
 
 #include "drivecal/core/error.hpp"
 #include "frf_test_support.hpp"
@@ -128,6 +132,62 @@ TEST(WeightedFrf, RejectsATooNarrowBand) {
   o.band_min_hz = 10.0;
   o.band_max_hz = 15.0;
   EXPECT_THROW(make_weighted_frf(ramp_data(), o), InputError);
+}
+
+// κ (eq. E3 of docs/modal-fit.md) against a Monte-Carlo estimate: white noise windowed by
+// e^{−t/τ}, the variance of the sum of K consecutive lines of its spectrum over K times the
+// variance of one line.
+TEST(WeightedFrf, LineCorrelationMatchesTheVarianceOfASumOfWindowedNoiseLines) {
+  constexpr double kTau_s = 0.217, kSpacing_hz = 0.61;
+  constexpr std::size_t kSamples = 2048, kLines = 120, kRealisations = 1000;
+  const double dt_s = 1.0 / (kSpacing_hz * static_cast<double>(kSamples));
+  std::mt19937 random(7);
+  std::normal_distribution<double> normal;
+  std::vector<std::complex<double>> phasor(kSamples * kLines);
+  for (std::size_t t = 0; t < kSamples; ++t) {
+    const double w = std::exp(-static_cast<double>(t) * dt_s / kTau_s);
+    for (std::size_t k = 0; k < kLines; ++k) {
+      const double angle = -2.0 * std::numbers::pi * static_cast<double>((k + 200) * t) /
+                           static_cast<double>(kSamples);
+      phasor[t * kLines + k] = w * std::polar(1.0, angle);
+    }
+  }
+  double sum_variance = 0, line_variance = 0;
+  std::vector<std::complex<double>> lines(kLines);
+  for (std::size_t r = 0; r < kRealisations; ++r) {
+    std::fill(lines.begin(), lines.end(), std::complex<double>{});
+    for (std::size_t t = 0; t < kSamples; ++t) {
+      const double n = normal(random);
+      for (std::size_t k = 0; k < kLines; ++k) lines[k] += n * phasor[t * kLines + k];
+    }
+    std::complex<double> sum{};
+    for (const auto& l : lines) {
+      sum += l;
+      line_variance += std::norm(l);
+    }
+    sum_variance += std::norm(sum);
+  }
+  line_variance /= static_cast<double>(kRealisations * kLines);
+  sum_variance /= static_cast<double>(kRealisations);
+  const double measured = sum_variance / (static_cast<double>(kLines) * line_variance);
+  const double kappa = line_correlation(kTau_s, kSpacing_hz);
+  EXPECT_NEAR(kappa, 7.55, 0.05);
+  // A sum of K lines sees the correlation of its ends only from one side:
+  // Var(S)/(K·Var(N_k)) = Σ_{|m|<K} (1 − |m|/K)·Re ρ_m, which tends to κ as K grows.
+  const double a = std::numbers::pi * kTau_s * kSpacing_hz;
+  double expected = 0;
+  for (int m = 1 - static_cast<int>(kLines); m < static_cast<int>(kLines); ++m) {
+    expected += (1.0 - std::abs(m) / static_cast<double>(kLines)) / (1.0 + a * a * m * m);
+  }
+  EXPECT_NEAR(measured, expected, 0.1 * expected);  // 1000 realisations: ±3 % (1σ)
+  EXPECT_GT(expected, 0.9 * kappa);
+}
+
+TEST(WeightedFrf, LinesAreIndependentWithoutAWindowAndBadArgumentsAreRefused) {
+  EXPECT_DOUBLE_EQ(line_correlation(0.0, 0.61), 1.0);
+  EXPECT_NEAR(line_correlation(1e3, 1.0), 1.0, 1e-6);  // a window far longer than 1/Δf
+  EXPECT_THROW(line_correlation(-1.0, 0.61), InputError);
+  EXPECT_THROW(line_correlation(0.2, 0.0), InputError);
 }
 
 }  // namespace

@@ -100,11 +100,16 @@ class Fitter {
                               options_.clusters.max_mode_damping, anchors);
   }
 
+  // BIC = N_eff ln(2·cost/N) + k ln N_eff with N = 2·lines and N_eff = N/κ independent
+  // observations: the window correlates neighbouring lines (WeightedFrf::line_correlation), and
+  // counting each line as independent would credit a term fitted to one wiggle of the noise with
+  // κ times the evidence it has.
   double bic(const ModalModel& model, double cost) const {
     const double n = 2.0 * static_cast<double>(data_.size());
+    const double n_eff = n / data_.line_correlation;
     const double k = static_cast<double>(
         detail::layout_of(model, !options_.residues.constrain_static_gain).size());
-    return n * std::log(2.0 * std::max(cost, cost_floor_) / n) + k * std::log(n);
+    return n_eff * std::log(2.0 * std::max(cost, cost_floor_) / n) + k * std::log(n_eff);
   }
 
   // The mode as the data shows it: its pole shifted by the exponential window (σ_id = σ + 1/τ),
@@ -231,6 +236,7 @@ ModalFitResult fit_modal_model(const frf::FrfData& frf_data, const ModalFitOptio
   summary.trusted_max_hz = data.trusted_max_hz;
   summary.lines = data.size();
   summary.window_decay_rate_per_s = sigma_w;
+  summary.line_correlation = data.line_correlation;
   summary.static_gain_constrained = options.residues.constrain_static_gain;
 
   // 1. Poles per order (eq. L1–L5), corrected for the exponential window: λ = λ_id + 1/τ.

@@ -402,10 +402,12 @@ RefinementResult refine_modal_model(const WeightedFrf& data, const ModalModel& s
   std::vector<double> c(n * n);
   if (!covariance.GetCovarianceBlock(x.data(), x.data(), c.data())) return result;
   // The weights are relative (their scale is not the noise's), so the covariance is scaled by
-  // the residual variance s² = 2·cost / (N − P), N = 2·lines.
+  // the residual variance s² = 2·cost / (N − P), N = 2·lines, and by the lines' correlation κ
+  // (WeightedFrf::line_correlation): correlated residuals make (JᵀJ)⁻¹JᵀRJ(JᵀJ)⁻¹ ≈ κ (JᵀJ)⁻¹ for
+  // parameters whose sensitivity varies slowly over the correlation length.
   const double dof = 2.0 * static_cast<double>(data.size()) - static_cast<double>(n);
   if (dof <= 0) return result;
-  const double s2 = 2.0 * result.final_cost / dof;
+  const double s2 = data.line_correlation * 2.0 * result.final_cost / dof;
   const auto cov = [&](std::size_t i, std::size_t j) { return s2 * c[i * n + j]; };
   // Standard deviation of a linear combination Σ g_i x_i.
   const auto spread = [&](const std::vector<std::pair<std::size_t, double>>& g) {

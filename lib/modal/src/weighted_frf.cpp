@@ -58,6 +58,21 @@ void WeightingOptions::validate() const {
   if (min_lines < 8) option_error("min_lines", "must be ≥ 8");
 }
 
+double line_correlation(double window_tau_s, double line_spacing_hz) {
+  if (!(window_tau_s >= 0) || !std::isfinite(window_tau_s)) {
+    throw InputError("must be finite and ≥ 0", "line_correlation: window_tau_s");
+  }
+  if (!(line_spacing_hz > 0) || !std::isfinite(line_spacing_hz)) {
+    throw InputError("must be finite and > 0", "line_correlation: line_spacing_hz");
+  }
+  if (window_tau_s == 0) return 1.0;
+  // κ = Σ_m 1/(1 + a²m²) = (π/a)·coth(π/a), a = πτΔf; → 1 for a ≫ 1 (a window much shorter than
+  // the line spacing's period leaves the lines independent).
+  const double a = std::numbers::pi * window_tau_s * line_spacing_hz;
+  const double x = std::numbers::pi / a;
+  return std::max(1.0, x / std::tanh(x));
+}
+
 WeightedFrf make_weighted_frf(const frf::FrfData& data, const WeightingOptions& options) {
   options.validate();
   const std::size_t n = data.frequency_hz.size();
@@ -170,6 +185,9 @@ WeightedFrf make_weighted_frf(const frf::FrfData& data, const WeightingOptions& 
   if (!(max_magnitude > 0)) data_error(h_name, "zero on every line of the band");
   out.band_min_hz = out.frequency_hz.front();
   out.band_max_hz = out.frequency_hz.back();
+  out.line_correlation =
+      line_correlation(data.exponential_window_tau_s,
+                       (out.band_max_hz - out.band_min_hz) / static_cast<double>(out.size() - 1));
   // The trusted band: where one line measures |G| to trusted_relative_error (1σ) or better.
   out.trusted_max_hz = out.band_max_hz;
   if (!data.coherence.empty() && data.averages > 0) {

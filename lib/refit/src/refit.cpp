@@ -148,6 +148,7 @@ nlohmann::json modal_provenance(const modal::ModalFitResult& m) {
   }
   return {{"band_hz", {s.band_min_hz, s.band_max_hz}},
           {"trusted_max_hz", s.trusted_max_hz},
+          {"line_correlation", s.line_correlation},
           {"orders", s.orders},
           {"modes", modes},
           {"added_terms", s.added_terms},

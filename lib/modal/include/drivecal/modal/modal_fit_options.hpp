@@ -24,7 +24,8 @@ struct SelectionOptions {
   // is a disturbance in the response, not a resonance the hammer excited) ...
   double min_mode_coherence = 0.5;
   // ... and if the fit without it is worse by at least this much in the Bayesian information
-  // criterion BIC = N ln(2·cost/N) + k ln N, N = 2·lines, k = parameters ("strong evidence").
+  // criterion BIC = N_eff ln(2·cost/N) + k ln N_eff, N = 2·lines, N_eff = N/κ
+  // (WeightedFrf::line_correlation), k = parameters ("strong evidence").
   double min_bic_gain = 10.0;
   // ... and if the refined fit determines it: one standard deviation (ceres::Covariance) of its
   // frequency at most this fraction of it, of its damping at most max_relative_damping_std of it.

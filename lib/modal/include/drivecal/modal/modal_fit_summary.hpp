@@ -47,6 +47,7 @@ struct ModalFitSummary {
   double trusted_max_hz = 0;
   std::size_t lines = 0;
   double window_decay_rate_per_s = 0;  // 1/τ removed from every pole
+  double line_correlation = 1.0;       // κ of the lines (WeightedFrf): BIC and covariance use it
   std::vector<int> orders;
   std::vector<std::size_t> poles_per_order;         // in the band
   std::vector<std::size_t> stable_poles_per_order;  // of them classified stable

@@ -75,6 +75,12 @@ struct WeightedFrf {
   double magnitude_floor = 0;  // floor of the relative weight's |H|
   // 1/τ of the exponential window, 1/s (0: none). The data is G(s + 1/τ) at s = j2πf.
   double window_decay_rate_per_s = 0;
+  // κ ≥ 1: how much more a sum over the lines varies than it would with independent lines. The
+  // exponential window correlates the noise of neighbouring lines: with w(t) = e^{−t/τ} the noise
+  // of lines m apart correlates as ρ_m = 1/(1 + jπτ m Δf) (the transform of w², record ≫ τ), and
+  // κ = Σ_m Re ρ_m = (π/a)·coth(π/a), a = πτΔf (docs/modal-fit.md, "Correlated lines"). 1 without
+  // a window. The BIC counts N/κ independent observations and the covariance is scaled by κ.
+  double line_correlation = 1.0;
   // λ of the Gaussian prior on the normalised residues (a = α/ω², b = β/ω of each pair, c = r/p of
   // each real pole, and D; residue_fit.hpp): the least squares gain the rows λ·a, λ·b, λ·c, λ·D.
   // 0: none (make_weighted_frf leaves it 0; fit_modal_model sets it, docs/modal-fit.md §7).
@@ -84,6 +90,10 @@ struct WeightedFrf {
 
   std::size_t size() const noexcept { return frequency_hz.size(); }
 };
+
+// κ of WeightedFrf::line_correlation for an exponential window of time constant τ (0: none, κ = 1)
+// on lines Δf apart. Throws InputError for a negative τ or a non-positive Δf.
+double line_correlation(double window_tau_s, double line_spacing_hz);
 
 // Checks the data (lengths, ascending positive frequencies, finite values, γ² in [0, 1]) and
 // selects the band. Throws InputError naming the field ("FrfData.h1[17]") or the option.

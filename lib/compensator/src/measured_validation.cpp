@@ -106,6 +106,20 @@ MeasuredFrfCheck::MeasuredFrfCheck(const frf::FrfData& measured, const modal::Mo
     while (b + 1 < m && (frequency_hz_[b + 1] <= f * (1.0 + w) || b - i < half)) ++b;
     while (sum(a, i) < side_weight && a > 0 && frequency_hz_[a - 1] >= f / (1.0 + w_max)) --a;
     while (sum(i, b) < side_weight && b + 1 < m && frequency_hz_[b + 1] <= f * (1.0 + w_max)) ++b;
+    // Then both sides together, the lighter one first, until the whole window reaches its error:
+    // two sides each just short of √2·max_relative_error (the lines of an anti-resonance on both
+    // sides) still make a reliable point when their neighbours within w_max carry the rest.
+    const double total_weight = 1.0 / (options.max_relative_error * options.max_relative_error);
+    while (sum(a, b) < total_weight) {
+      const bool can_a = a > 0 && frequency_hz_[a - 1] >= f / (1.0 + w_max);
+      const bool can_b = b + 1 < m && frequency_hz_[b + 1] <= f * (1.0 + w_max);
+      if (!can_a && !can_b) break;
+      if (can_a && (!can_b || sum(a, i) <= sum(i, b))) {
+        --a;
+      } else {
+        ++b;
+      }
+    }
     lo_[i] = a;
     hi_[i] = b;
     // A side that reaches the end of the data (the FRF's lowest or highest line) has nothing more

@@ -16,9 +16,11 @@
 // and ρ is averaged over a window of lines around each line, weighted by 1/e_k², which gives R_k
 // and its error ε_k = (Σ 1/e_j²)^(−1/2). Each side of the window starts at the relative half-width
 // w (at least `min_lines` lines in all) and widens, up to w_max, until it alone carries an error
-// ≤ √2·max_relative_error: a few lines of low coherence (an anti-resonance) are bridged by their
-// neighbours, a point with good data on one side only (the coherence lost above it) is not (a side
-// that reaches the FRF's first or last line has nothing more to borrow and counts as supported).
+// ≤ √2·max_relative_error, and then both sides together (the lighter first, still within w_max)
+// until the whole window's error is ≤ max_relative_error: a few lines of low coherence (an
+// anti-resonance) are bridged by their neighbours, a point with good data on one side only (the
+// coherence lost above it) is not (a side that reaches the FRF's first or last line has nothing
+// more to borrow and counts as supported).
 // Scanning up from the lowest line, a point is reliable while both sides reach their error and
 // ε_k ≤ max_relative_error; the measured bandwidth is the frequency where |R| first leaves
 // 1 ± tolerance (interpolated between the two lines), and the scan stops at the first unreliable

@@ -308,6 +308,7 @@ void MonitorSession::handle_event(const MonitorEvent& e, SessionSummary& summary
     message("reaction: feed hold (override 0) after " + std::string(to_string(e.kind)));
   } else if (reaction == afc::Reaction::kNcStop && !nc_stop_sent_) {
     nc_stop_sent_ = true;
+    hold_feed(now_s);
     r.kind = MonitorEventKind::kNcStop;
     summary.events.push_back(r);
     log_control_event(r);
@@ -318,6 +319,12 @@ void MonitorSession::handle_event(const MonitorEvent& e, SessionSummary& summary
       message(std::string("reaction: NC stop failed: ") + x.what());
     }
   }
+}
+
+void MonitorSession::hold_feed(double now_s) noexcept {
+  if (feed_hold_) return;
+  feed_hold_ = true;
+  feed_hold_since_s_ = now_s;
 }
 
 void MonitorSession::control_step(double now_s, SessionSummary& summary) {
@@ -375,6 +382,7 @@ void MonitorSession::control_step(double now_s, SessionSummary& summary) {
       feed_hold_since_s_ = now_s;
     } else if (out.reaction == afc::Reaction::kNcStop && !nc_stop_sent_) {
       nc_stop_sent_ = true;
+      hold_feed(now_s);
       try {
         control_->nc_stop();
       } catch (const std::exception& x) {

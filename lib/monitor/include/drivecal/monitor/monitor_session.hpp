@@ -163,6 +163,9 @@ class MonitorSession {
   void receiver_loop();
   void processing_loop();
   void control_step(double now_s, SessionSummary& summary);
+  // Latches the written override at 0 from now on (feed hold, and after an NC stop: a real control
+  // has no NC-stop telegram, its PLC sees a held 0 rather than one 0 the next period overwrites).
+  void hold_feed(double now_s) noexcept;
   void handle_event(const MonitorEvent& e, SessionSummary& summary, double now_s);
   void log_control_event(const MonitorEvent& e) noexcept;
   void message(const std::string& text);

@@ -2,6 +2,7 @@
 // per subcommand.
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
@@ -12,6 +13,7 @@
 #include "drivecal/machining/virtual_command.hpp"
 #include "drivecal/refit/refit_command.hpp"
 #include "drivecal/runreport/report_command.hpp"
+#include "drivecal/wizard/wizard_command.hpp"
 
 namespace {
 
@@ -174,6 +176,56 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   report_cmd->add_flag("-q,--quiet", report.quiet, "no list of the files written");
 
+  drivecal::wizard::WizardCommand wizard;
+  std::string wizard_axes;
+  auto* wizard_cmd = app.add_subcommand(
+      "wizard", "guided commissioning: connect, datasheet, sweeps, impulse tests, fit, profile");
+  wizard_cmd->add_option("CAPTURE", wizard.options.capture_file,
+                         "capture file (HDF5) holding the recordings and the wizard's progress; "
+                         "run again on it to continue (default: PROFILE's name with .h5, else "
+                         "commissioning.h5)");
+  add_control_options(*wizard_cmd, wizard.options.target);
+  wizard_cmd->add_option("--answers", wizard.answers_file,
+                         "answer the prompts from FILE (id = value lines, docs/wizard.md)");
+  wizard_cmd->add_flag("-y,--yes", wizard.yes, "accept the default of every prompt not answered");
+  wizard_cmd->add_option("--axes", wizard_axes, "default axes to commission, e.g. X,Y,Z");
+  wizard_cmd->add_option("-o,--output,--profile", wizard.options.profile_file,
+                         "profile file to write (default: CAPTURE's name with .json)");
+  wizard_cmd->add_option("--report", wizard.options.report_directory,
+                         "default report directory (default: CAPTURE's name with -report)");
+  wizard_cmd->add_option("--hits", wizard.options.hits, "hits of each impulse test")
+      ->capture_default_str();
+  wizard_cmd
+      ->add_option("--traverse-feed", wizard.options.traverse_feed_mm_per_min,
+                   "feed of the axis during the hits, mm/min")
+      ->capture_default_str();
+  wizard_cmd
+      ->add_option("--sweep-sim-speed", wizard.options.sweep_sim_speed,
+                   "local virtual-tnc: clock during the sweeps (tests; default 1)")
+      ->check(CLI::Range(0.1, 20.0));
+  wizard_cmd
+      ->add_option("--impulse-sim-speed", wizard.options.impulse_sim_speed,
+                   "local virtual-tnc: clock during the impulse tests (tests; default 1)")
+      ->check(CLI::Range(0.1, 20.0));
+  wizard_cmd
+      ->add_option("--sweep-interval-us", wizard.options.sweep_interval_us,
+                   "scope interval of the sweeps, us")
+      ->capture_default_str();
+  wizard_cmd
+      ->add_option("--impulse-interval-us", wizard.options.impulse_interval_us,
+                   "scope interval of the impulse tests, us")
+      ->capture_default_str();
+  wizard_cmd
+      ->add_option("--target-bandwidth", wizard.options.gates.target_bandwidth_hz,
+                   "compensated bandwidth the profile should reach, Hz")
+      ->capture_default_str();
+  wizard_cmd
+      ->add_option("--max-attempts", wizard.options.max_attempts,
+                   "recordings of a step after which a failed gate no longer defaults to redo")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 20));
+  wizard_cmd->add_flag("--no-colour", wizard.no_colour, "plain output even on a terminal");
+
   std::string inspect_file;
   auto* inspect = app.add_subcommand("inspect", "show what a capture file holds");
   inspect->add_option("FILE", inspect_file, "capture file")->required();
@@ -193,6 +245,21 @@ int main(int argc, char** argv) {
       return drivecal::refit::run_refit_command(refit, std::cout, std::cerr);
     }
     if (*virtual_cmd) return drivecal::machining::run_virtual_command(virt, std::cout, std::cerr);
+    if (*wizard_cmd) {
+      if (wizard.options.capture_file.empty()) {
+        // The contract's form `drivecal wizard [-o PROFILE.json]`: the capture beside the profile.
+        wizard.options.capture_file = wizard.options.profile_file.empty()
+                                          ? std::string("commissioning.h5")
+                                          : std::filesystem::path(wizard.options.profile_file)
+                                                .replace_extension(".h5")
+                                                .string();
+      }
+      std::stringstream axes(wizard_axes);
+      for (std::string axis; std::getline(axes, axis, ',');) {
+        if (!axis.empty()) wizard.options.axes.push_back(axis);
+      }
+      return drivecal::wizard::run_wizard_command(wizard);
+    }
     if (*report_cmd) return drivecal::runreport::run_report_command(report, std::cout, std::cerr);
     if (*inspect) {
       drivecal::acquire::inspect_capture(inspect_file, std::cout);

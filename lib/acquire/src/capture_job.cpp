@@ -67,6 +67,82 @@ std::string next_run_name(const capture::CaptureWriter& writer, capture::RunKind
   }
 }
 
+// The plateaus of a sweep as they are recorded, for CaptureObserver::on_plateau: per planned
+// plateau the samples in its blocks whose speed (running mean over kLiveSmoothing_s) is within
+// kLivePlateauBand of the planned one, reported when the block number passes the plateau.
+// summarise_sweep judges the whole record afterwards with a centred mean.
+class LivePlateaus {
+ public:
+  LivePlateaus(const SweepProgram& program, double sample_rate_hz)
+      : window_(
+            std::max<std::size_t>(1, static_cast<std::size_t>(kLiveSmoothing_s * sample_rate_hz))) {
+    for (const auto& segment : program.segments) {
+      if (segment.kind == SweepSegmentKind::kPlateau) plateaus_.push_back(segment);
+    }
+  }
+  std::size_t count() const { return plateaus_.size(); }
+
+  void add(double block_number, double velocity, double current, const CaptureObserver& observer) {
+    recent_sum_ += velocity;
+    recent_.push_back(velocity);
+    if (recent_.size() > window_) {
+      recent_sum_ -= recent_[recent_.size() - window_ - 1];
+    }
+    if (recent_.size() > 4 * window_) recent_.erase(recent_.begin(), recent_.end() - window_);
+    const double smoothed = recent_sum_ / static_cast<double>(std::min(recent_.size(), window_));
+    while (next_ < plateaus_.size() &&
+           block_number > static_cast<double>(plateaus_[next_].last_block_number)) {
+      emit(observer);
+    }
+    if (next_ >= plateaus_.size()) return;
+    const SweepSegment& segment = plateaus_[next_];
+    if (block_number < static_cast<double>(segment.first_block_number)) return;
+    const double nominal = segment.direction * segment.motor_speed_rad_per_s;
+    const double band =
+        std::max(kLivePlateauBandFloor_rad_per_s, kLivePlateauBand * segment.motor_speed_rad_per_s);
+    if (std::abs(smoothed - nominal) > band) return;
+    sum_v_ += velocity;
+    sum_i_ += current;
+    sum_i2_ += current * current;
+    ++samples_;
+  }
+  // The plateaus not yet reported when recording ends (the run stopped inside them).
+  void finish(const CaptureObserver& observer) {
+    if (next_ < plateaus_.size() && samples_ > 0) emit(observer);
+  }
+
+ private:
+  static constexpr double kLiveSmoothing_s = 0.02;
+  static constexpr double kLivePlateauBand = 0.03;
+  static constexpr double kLivePlateauBandFloor_rad_per_s = 0.01;
+
+  void emit(const CaptureObserver& observer) {
+    const SweepSegment& segment = plateaus_[next_];
+    PlateauSummary p;
+    p.direction = segment.direction;
+    p.nominal_velocity_rad_per_s = segment.direction * segment.motor_speed_rad_per_s;
+    p.samples = samples_;
+    if (samples_ > 0) {
+      const double n = static_cast<double>(samples_);
+      p.mean_velocity_rad_per_s = sum_v_ / n;
+      p.mean_current_A = sum_i_ / n;
+      p.std_current_A = std::sqrt(std::max(0.0, sum_i2_ / n - p.mean_current_A * p.mean_current_A));
+    }
+    if (observer.on_plateau) observer.on_plateau(p, next_, plateaus_.size());
+    ++next_;
+    sum_v_ = sum_i_ = sum_i2_ = 0.0;
+    samples_ = 0;
+  }
+
+  std::vector<SweepSegment> plateaus_;
+  std::size_t window_;
+  std::vector<double> recent_;
+  double recent_sum_ = 0.0;
+  std::size_t next_ = 0;
+  double sum_v_ = 0.0, sum_i_ = 0.0, sum_i2_ = 0.0;
+  std::size_t samples_ = 0;
+};
+
 std::string control_text(const lsv2client::Client& client) {
   const auto& v = client.versions();
   return v.control + " (NC " + v.nc_software + ")";
@@ -127,7 +203,8 @@ void CaptureJob::validate() const {
   }
 }
 
-CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, std::ostream& log) {
+CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, std::ostream& log,
+                           const CaptureObserver* observer) {
   job.validate();
   const bool sweep = job.kind == capture::RunKind::kSweep;
   // Impulse on a moving axis (docs/frf.md, "Hits on a moving axis").
@@ -335,6 +412,15 @@ CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, s
         << job.impulse_window_s << " s of it left before the reversal; position from "
         << (has_position ? "the recorded position" : "the integrated velocity") << "\n";
   }
+  // Live view (CaptureObserver).
+  std::vector<std::string> columns;
+  for (const auto& d : spec.datasets) columns.push_back(d.name);
+  const std::size_t block_column = spec.index_of("block_number");
+  std::optional<LivePlateaus> live_plateaus;
+  if (observer && observer->on_plateau && plan && block_column < spec.datasets.size()) {
+    live_plateaus.emplace(plan->program, rate_hz);
+  }
+  const std::size_t current_column = spec.index_of(capture::kCurrent);
   bool hit_pending = false;  // asked the simulated operator, not yet seen
   double hit_requested_s = 0.0;
   double last_hit_s = -1e9;
@@ -358,6 +444,10 @@ CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, s
         double* row = rows.data() + k * (n_signals + 1);
         row[0] = static_cast<double>(sample_index + k) / rate_hz;
         for (std::size_t s = 0; s < n_signals; ++s) row[s + 1] = block.signal(s)[k] * factors[s];
+        if (live_plateaus) {
+          live_plateaus->add(row[block_column], row[velocity_column], row[current_column],
+                             *observer);
+        }
         if (monitor) {
           monitor->add(row[velocity_column],
                        has_position ? std::optional<double>(row[position_column]) : std::nullopt);
@@ -379,6 +469,9 @@ CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, s
               // reversal count.
               const bool counts = !monitor || (monitor->on_plateau() &&
                                                monitor->remaining_s() >= job.impulse_window_s);
+              LiveHit live_hit;
+              live_hit.t_s = t_s;
+              live_hit.counted = counts;
               if (counts) {
                 ++hits_seen;
                 if (!simulated_operator && hits_seen < job.hits) {
@@ -399,7 +492,15 @@ CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, s
                                 t_s);
                 }
                 log << line;
+                live_hit.note = line;
+                while (!live_hit.note.empty() && live_hit.note.back() == '\n') {
+                  live_hit.note.pop_back();
+                }
+                if (!live_hit.note.empty() && live_hit.note.front() == '\n') {
+                  live_hit.note.erase(0, 1);
+                }
               }
+              if (observer && observer->on_hit) observer->on_hit(live_hit);
             }
           } else if (in_pulse && force_N < 0.5 * kLiveHitThreshold_N) {
             in_pulse = false;
@@ -408,6 +509,7 @@ CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, s
         }
       }
       run.append_rows(rows);
+      if (observer && observer->on_rows) observer->on_rows(columns, rows);
       sample_index += block.samples_per_signal;
       const double t_s = static_cast<double>(sample_index) / rate_hz;
 
@@ -484,6 +586,7 @@ CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, s
     progress.finish("failed");
     throw;
   }
+  if (live_plateaus) live_plateaus->finish(*observer);
   summary.lost_blocks = stream.stats().lost_blocks;
   stream.stop();
   if (sweep && simulated_operator && !complete) {

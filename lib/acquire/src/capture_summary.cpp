@@ -53,6 +53,7 @@ void analyse_recorded_run(const std::string& file, CaptureSummary& summary, cons
 
 void CaptureSummary::print(std::ostream& out) const {
   const auto flags = out.flags();
+  const auto precision = out.precision();
   out << "Run '" << run << "' in " << file << (complete ? "" : " (INCOMPLETE: " + stop_reason + ")")
       << "\n";
   out << "  control      " << control << (local_control ? " [local virtual-tnc]" : "") << "\n";
@@ -103,6 +104,7 @@ void CaptureSummary::print(std::ostream& out) const {
     }
   }
   out.flags(flags);
+  out.precision(precision);
 }
 
 }  // namespace drivecal::acquire

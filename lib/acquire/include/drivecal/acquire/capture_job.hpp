@@ -18,6 +18,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -125,12 +126,37 @@ struct CaptureSummary {
   void print(std::ostream& out) const;
 };
 
+// A hit the live counter saw in the hammer force while recording. The FRF's own hit finder and
+// rules judge every hit afterwards (frf::analyse_hits); this is what the recording loop knew.
+struct LiveHit {
+  double t_s = 0;        // first sample above the live threshold, from the start of the run
+  bool counted = false;  // counts toward CaptureJob::hits
+  std::string note;      // why it was not counted (near a reversal, off the constant feed)
+};
+
+// Optional callbacks into the recording loop (the wizard's live view). Each is called on the
+// recording thread; it must return quickly (the scope stream waits), and may be empty.
+struct CaptureObserver {
+  // After each recorded block: `columns` are "time" and the run's datasets in order, `rows` the
+  // block's rows in that order (row-major, in the run's units).
+  std::function<void(const std::vector<std::string>& columns, const std::vector<double>& rows)>
+      on_rows;
+  // Sweep: a planned plateau's blocks ended; its means over the samples within 3 % of the planned
+  // speed (20 ms running mean). `index` counts plateaus from 0 of `count` planned.
+  std::function<void(const PlateauSummary& plateau, std::size_t index, std::size_t count)>
+      on_plateau;
+  // Impulse: a hit seen by the live counter.
+  std::function<void(const LiveHit& hit)> on_hit;
+};
+
 // Set to true (e.g. by a signal handler) to end recording early.
 std::atomic<bool>& stop_request() noexcept;
 // Installs SIGINT/SIGTERM handlers that set stop_request().
 void install_stop_handlers();
 
-// Runs the job; progress and prompts go to `log` (and the progress bar to stderr).
-CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, std::ostream& log);
+// Runs the job; progress and prompts go to `log` (and the progress bar to stderr). `observer`
+// (optional) follows the recording live.
+CaptureSummary run_capture(const ControlTarget& target, const CaptureJob& job, std::ostream& log,
+                           const CaptureObserver* observer = nullptr);
 
 }  // namespace drivecal::acquire

@@ -34,6 +34,7 @@ add_library(drivecal::asio ALIAS drivecal_asio)
 
 add_subdirectory(lib)
 add_subdirectory(apps)
+include(Packaging)  # install rules for data and man pages, CPack (docs/install.md)
 
 if(DRIVECAL_BUILD_TESTS)
   enable_testing()

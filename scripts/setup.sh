@@ -23,22 +23,33 @@ for p in "${packages[@]}"; do
   fi
 done
 
+sudo_cmd=()
+if [[ $(id -u) -ne 0 ]] && command -v sudo >/dev/null; then
+  sudo_cmd=(sudo)
+fi
+export DEBIAN_FRONTEND=noninteractive
+have_lists() { compgen -G "/var/lib/apt/lists/*_Packages*" >/dev/null; }
+
 if ((${#missing[@]} == 0)); then
   echo "setup: all ${#packages[@]} packages present"
+  # The package test (tests/install) resolves the .debs' Depends against the apt indices; an
+  # image that ships without them gets them once (a failure is reported, not fatal here).
+  if ! have_lists; then
+    echo "setup: no apt package lists: apt-get update"
+    "${sudo_cmd[@]}" apt-get update -q || echo "setup: apt-get update failed" >&2
+  fi
   exit 0
 fi
 
 echo "setup: installing ${#missing[@]} missing packages: ${missing[*]}"
-sudo_cmd=()
-if [[ $(id -u) -ne 0 ]]; then
-  command -v sudo >/dev/null || { echo "setup: need root or sudo to install packages" >&2; exit 1; }
-  sudo_cmd=(sudo)
+if [[ $(id -u) -ne 0 ]] && ((${#sudo_cmd[@]} == 0)); then
+  echo "setup: need root or sudo to install packages" >&2
+  exit 1
 fi
-export DEBIAN_FRONTEND=noninteractive
 # Update the package lists when they are absent or older than a day, or when an install fails.
 lists_age=$(( $(date +%s) - $(stat -c %Y /var/lib/apt/lists 2>/dev/null || echo 0) ))
 if [[ ! -d /var/lib/apt/lists/partial ]] || (( lists_age > 86400 )) ||
-   [[ -z "$(ls /var/lib/apt/lists/*_Packages 2>/dev/null | head -1)" ]]; then
+   ! have_lists; then
   "${sudo_cmd[@]}" apt-get update -q
 fi
 if ! "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"; then

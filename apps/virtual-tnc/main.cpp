@@ -11,6 +11,7 @@
 #include "drivecal/core/json_fields.hpp"
 #include "drivecal/core/version.hpp"
 #include "drivecal/sim/cutting_job.hpp"
+#include "drivecal/sim/drive_truth.hpp"
 #include "drivecal/sim/machine_definition.hpp"
 #include "drivecal/tncserver/virtual_tnc.hpp"
 
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   std::string machine_file;
   std::string job_file;
   bool print_default_machine = false;
+  bool print_truth = false;
   bool version = false;
   app.add_option("--port", options.lsv2_port, "LSV-2 port (0: any free port)")
       ->capture_default_str();
@@ -45,6 +47,9 @@ int main(int argc, char** argv) {
                  "(docs/virtual-tnc.md, \"Job JSON\"); the machine then cuts");
   app.add_flag("--print-default-machine", print_default_machine,
                "print the built-in machine definition as JSON and exit");
+  app.add_flag("--print-truth", print_truth,
+               "print the true drive parameters of the machine (--machine or the built-in one) "
+               "as drivecal refit identifies them (J_e, friction per direction) as JSON and exit");
   app.add_option("--realtime-factor", options.simulation.realtime_factor,
                  "simulated seconds per wall-clock second")
       ->capture_default_str();
@@ -70,6 +75,10 @@ int main(int argc, char** argv) {
                              : drivecal::sim::machine_from_json(
                                    drivecal::read_json_file(machine_file), machine_file);
 
+    if (print_truth) {
+      std::cout << drivecal::sim::to_json(drivecal::sim::drive_truth(machine)).dump(2) << "\n";
+      return 0;
+    }
     if (!job_file.empty()) options.job = drivecal::sim::read_cutting_job(job_file);
 
     // Block the stop signals in every thread; the main thread waits for them below.

@@ -4,6 +4,7 @@ drivecal_module(sim
     src/axis_model.cpp
     src/feed_drive.cpp
     src/disturbance_frf.cpp
+    src/drive_truth.cpp
     src/impulse_hammer.cpp
     src/spindle.cpp
     src/cutting_job.cpp

@@ -6,6 +6,7 @@
 
 #include "drivecal/nc/program.hpp"
 #include "drivecal/physics/drive.hpp"
+#include "drivecal/sim/drive_truth.hpp"
 #include "drivecal/sim/machine.hpp"
 
 namespace drivecal::identify::testing {
@@ -85,10 +86,9 @@ SimSweep simulate_sweep(const sim::MachineDefinition& machine, SimSweepOptions o
 }
 
 double true_equivalent_inertia_kgm2(const sim::AxisDefinition& axis) {
-  const double p = physics::travel_per_radian_m(axis.screw.lead_mm);
-  return axis.motor.rotor_inertia_kgm2 + axis.coupling.motor_hub_inertia_kgm2 +
-         axis.coupling.screw_hub_inertia_kgm2 + axis.screw.inertia_kgm2 +
-         axis.table.mass_kg * p * p / axis.screw.efficiency;
+  sim::MachineDefinition one;
+  one.axes = {axis};
+  return sim::drive_truth(one).front().equivalent_inertia_kgm2;
 }
 
 }  // namespace drivecal::identify::testing

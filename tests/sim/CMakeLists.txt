@@ -2,6 +2,7 @@ drivecal_test(sim_test
   SOURCES
     machine_definition_test.cpp
     disturbance_frf_test.cpp
+    drive_truth_test.cpp
     feed_drive_test.cpp
     impulse_hammer_test.cpp
     spindle_test.cpp

@@ -10,6 +10,7 @@
 #include "drivecal/core/error.hpp"
 #include "drivecal/core/json_fields.hpp"
 #include "drivecal/core/version.hpp"
+#include "drivecal/profile/profile_io.hpp"
 #include "drivecal/sim/cutting_job.hpp"
 #include "drivecal/sim/drive_truth.hpp"
 #include "drivecal/sim/machine_definition.hpp"
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
   std::string job_file;
   bool print_default_machine = false;
   bool print_truth = false;
+  std::string compare_file;
   bool version = false;
   app.add_option("--port", options.lsv2_port, "LSV-2 port (0: any free port)")
       ->capture_default_str();
@@ -47,6 +49,9 @@ int main(int argc, char** argv) {
                  "(docs/virtual-tnc.md, \"Job JSON\"); the machine then cuts");
   app.add_flag("--print-default-machine", print_default_machine,
                "print the built-in machine definition as JSON and exit");
+  app.add_option("--compare", compare_file,
+                 "with --print-truth: compare the profile PROFILE.json with the truth (a table of "
+                 "identified against true values)");
   app.add_flag("--print-truth", print_truth,
                "print the true drive parameters of the machine (--machine or the built-in one) "
                "as drivecal refit identifies them (J_e, friction per direction) as JSON and exit");
@@ -76,7 +81,13 @@ int main(int argc, char** argv) {
                                    drivecal::read_json_file(machine_file), machine_file);
 
     if (print_truth) {
-      std::cout << drivecal::sim::to_json(drivecal::sim::drive_truth(machine)).dump(2) << "\n";
+      const auto truth = drivecal::sim::drive_truth(machine);
+      if (compare_file.empty()) {
+        std::cout << drivecal::sim::to_json(truth).dump(2) << "\n";
+      } else {
+        std::cout << drivecal::sim::compare_with_profile(
+            truth, drivecal::profile::read_profile_file(compare_file));
+      }
       return 0;
     }
     if (!job_file.empty()) options.job = drivecal::sim::read_cutting_job(job_file);

@@ -14,3 +14,5 @@ drivecal_module(sim
               nlohmann_json::nlohmann_json
   # The z-map (OpenCV) stays behind CuttingProcess's pimpl: sim's headers do not include it.
   PRIVATE_DEPS drivecal::workpiece)
+# drive_truth.hpp compares with a profile (lib/profile: core, physics, JSON only).
+target_link_libraries(drivecal_sim PUBLIC drivecal::profile)

@@ -40,5 +40,21 @@ TEST(DriveTruth, WritesTheProfilesFieldNamesPerAxis) {
   }
 }
 
+TEST(DriveTruth, ComparesAProfileRowByRowAndNamesTheAxesItLacks) {
+  const auto truth = drive_truth(default_machine());
+  profile::Profile p;
+  profile::AxisProfile x;
+  x.inertia_kgm2 = 1.01 * truth[0].equivalent_inertia_kgm2;
+  x.friction = truth[0].friction_positive;
+  x.friction.coulomb_Nm *= 0.98;
+  p.axes["X"] = x;
+  const std::string table = compare_with_profile(truth, p);
+  EXPECT_NE(table.find("J_e kg·m²"), std::string::npos) << table;
+  EXPECT_NE(table.find("+1.0 %"), std::string::npos) << table;
+  EXPECT_NE(table.find("-2.0 %"), std::string::npos) << table;
+  EXPECT_NE(table.find("axis Y: not in the profile"), std::string::npos) << table;
+  EXPECT_NE(table.find("axis Z: not in the profile"), std::string::npos) << table;
+}
+
 }  // namespace
 }  // namespace drivecal::sim

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "drivecal/physics/lugre.hpp"
+#include "drivecal/profile/profile.hpp"
 #include "drivecal/sim/machine_definition.hpp"
 
 namespace drivecal::sim {
@@ -30,5 +31,10 @@ std::vector<DriveTruth> drive_truth(const MachineDefinition& definition);
 
 // {"format": "virtual-tnc-truth", "axes": {"X": {...}}}: the profile's field names.
 nlohmann::ordered_json to_json(const std::vector<DriveTruth>& truth);
+
+// A table for a terminal: per axis of the profile that the machine has, J_e and the friction per
+// direction, identified against true with the relative error; axes the profile lacks are named.
+std::string compare_with_profile(const std::vector<DriveTruth>& truth,
+                                 const profile::Profile& profile);
 
 }  // namespace drivecal::sim

@@ -631,12 +631,22 @@ int run_monitor(const MonitorCommand& c, std::ostream& log) {
       << ", baseline detector: " << summary_json["baseline_detections"].size()
       << "; false alarms virtual " << summary_json["false_alarms"]["virtual"].get<int>()
       << ", baseline " << summary_json["false_alarms"]["baseline"].get<int>() << "\n";
-  for (const auto& e : summary_json["scripted_events"]) {
+  const json& fired = summary_json["scripted_events"];
+  for (std::size_t i = 0; i < fired.size(); ++i) {
+    const json& e = fired[i];
     out << "  scripted " << e.value("type", "?") << ": "
         << (e["detected"].get<bool>() ? "detected" : "NOT detected");
     if (e.contains("detection_delay_revolutions")) {
       out << " after " << e["detection_delay_s"].get<double>() * 1e3 << " ms ("
           << e["detection_delay_revolutions"].get<double>() << " rev)";
+    }
+    // The block of the first detection this event explains.
+    for (const json& d : summary_json["detections"]) {
+      const json& by = d["explained_by"];
+      if (by.is_number_integer() && by.get<std::size_t>() == i && d.contains("block")) {
+        out << " in block N" << d["block"].get<std::int64_t>();
+        break;
+      }
     }
     out << "\n";
   }

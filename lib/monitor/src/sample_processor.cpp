@@ -218,7 +218,12 @@ SampleProcessor::SampleProcessor(const profile::Profile& profile, const process:
   path_alpha_ =
       1.0 - std::exp(-1.0 / (options_.path_speed_time_constant_s * options_.sample_rate_hz));
   delay_samples_ = tracker_.delay_samples();
-  if (delay_samples_ + 1 >= kValidationRing) {
+  for (int a = 0; a < 2; ++a) {
+    axis_delay_samples_[a] = static_cast<std::size_t>(
+        std::lround(estimator_.axis(a).compensated_delay_s() * options_.sample_rate_hz));
+  }
+  validation_delay_samples_ = std::max(axis_delay_samples_[0], axis_delay_samples_[1]);
+  if (std::max(delay_samples_, validation_delay_samples_) + 1 >= kValidationRing) {
     throw InputError("the estimate's delay is longer than the validation ring",
                      "monitor options.estimate_delay_s");
   }
@@ -529,27 +534,29 @@ void SampleProcessor::process(const RawSample& s) noexcept {
   // The band-limited channels run on every sample (the filter needs the whole history), from the
   // first sample whose delayed dynamometer value exists.
   std::array<double, kBandChannels> band{};
+  // Each axis's estimate is compared with the dynamometer delayed by that axis's own τ_c.
+  const bool delayed_available = dyn_count_ >= validation_delay_samples_;
+  const auto delayed_dyn = [&](int a) {
+    return dyn_ring_[(dyn_count_ - axis_delay_samples_[a]) & dyn_mask_][a];
+  };
   const bool band_on =
-      validation_.band_limit_hz > 0.0 && s.has_dynamometer && dyn_count_ >= delay_samples_ && valid;
+      validation_.band_limit_hz > 0.0 && s.has_dynamometer && delayed_available && valid;
   if (band_on) {
-    const auto& d = dyn_ring_[(dyn_count_ - delay_samples_) & dyn_mask_];
     const std::array<double, kBandChannels> raw = {e.tool_tip_force_N.x(),
                                                    e.tool_tip_force_N.y(),
                                                    e.tool_tip_uncompensated_force_N.x(),
                                                    e.tool_tip_uncompensated_force_N.y(),
-                                                   d[0],
-                                                   d[1]};
+                                                   delayed_dyn(0),
+                                                   delayed_dyn(1)};
     for (std::size_t c = 0; c < kBandChannels; ++c) band[c] = band_limit(c, raw[c]);
     ++band_count_;
   }
-  if (dyn_count_ >= delay_samples_ && t.aligned_found && st.engaged[t.aligned_index] != 0 &&
-      valid) {
-    const auto& d = dyn_ring_[(dyn_count_ - delay_samples_) & dyn_mask_];
+  if (delayed_available && t.aligned_found && st.engaged[t.aligned_index] != 0 && valid) {
     const Eigen::Vector3d& dir = st.path_direction[t.aligned_index];
     const double norm = std::hypot(dir.x(), dir.y());
     if (s.has_dynamometer && norm > 0.5) {
       const double ux = dir.x() / norm, uy = dir.y() / norm;
-      const double dyn = d[0] * ux + d[1] * uy;
+      const double dyn = delayed_dyn(0) * ux + delayed_dyn(1) * uy;
       const double est = e.tool_tip_force_N.x() * ux + e.tool_tip_force_N.y() * uy;
       const double unc =
           e.tool_tip_uncompensated_force_N.x() * ux + e.tool_tip_uncompensated_force_N.y() * uy;

@@ -231,6 +231,10 @@ class SampleProcessor {
   // Validation: the dynamometer and true torque delayed by the estimate's lag.
   std::vector<std::array<double, 3>> dyn_ring_;
   std::size_t dyn_mask_ = 0, delay_samples_ = 0;
+  // The validation's delay of the dynamometer per feed axis (X, Y): each axis's own estimate delay
+  // τ_c (a profile whose X and Y compensators differ in bandwidth has two), and the longer one.
+  std::array<std::size_t, 2> axis_delay_samples_{};
+  std::size_t validation_delay_samples_ = 0;
   std::uint64_t dyn_count_ = 0;
   double sum_err2_ = 0.0, sum_err2_unc_ = 0.0, sum_torque_err2_ = 0.0;
   // Band-limited validation: a cascade of two biquads (direct form II transposed) per channel;

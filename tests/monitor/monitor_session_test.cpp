@@ -64,6 +64,8 @@ class FakeScope final : public ScopeSource {
   }
   void close() noexcept override {}
   double sample_rate_hz() const noexcept override { return 1e4; }
+  // When the stream first opened: the outage times count from here.
+  Clock::time_point first_open() const noexcept { return t0_; }
   bool has(MonitorSignal s) const noexcept override { return s == MonitorSignal::kSpindleAngle; }
 
   double outage_from_s = 1e9, outage_to_s = 1e9;
@@ -184,12 +186,15 @@ TEST(MonitorSession, StopsWritingReportsWithinAHundredMillisecondsAndResumesAfte
   }
   EXPECT_EQ(lost, 1);
   EXPECT_EQ(restored, 1);
-  // No override was written while the stream was down (a margin for the detection time).
+  // No override was written while the stream was down (a margin for the detection time). The
+  // writes are timed from the control's creation, the outage from the stream's first open (later
+  // by the session's start-up, which a loaded machine stretches).
   std::lock_guard<std::mutex> lock(control.mutex);
+  const double opened_s = std::chrono::duration<double>(scope.first_open() - control.t0).count();
   int during = 0, after = 0;
   for (const auto& [t, v] : control.writes) {
-    if (t > 0.8 + 0.12 && t < 1.4) ++during;
-    if (t > 1.6) ++after;
+    if (t > opened_s + 0.8 + 0.12 && t < opened_s + 1.4) ++during;
+    if (t > opened_s + 1.6) ++after;
   }
   EXPECT_EQ(during, 0);
   EXPECT_GT(after, 3);  // resumed

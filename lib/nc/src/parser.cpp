@@ -77,7 +77,11 @@ class LineParser {
 
   std::string found_at(std::size_t pos) const {
     if (pos >= text_.size()) return "the end of the line";
-    return "'" + printable(text_.substr(pos, 1)) + "'";
+    // Appended rather than "'" + … + "'": GCC 12 at -O3 warns a false -Wrestrict on the latter.
+    std::string quoted(1, '\'');
+    quoted += printable(text_.substr(pos, 1));
+    quoted += '\'';
+    return quoted;
   }
 
   Line tokenize() const {

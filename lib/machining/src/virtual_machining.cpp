@@ -154,8 +154,9 @@ class SweptRegion {
   double cell_area_m2_ = 0.0;
 };
 
-// Largest uncut chip thickness h = f_t · u(θ) over the engaged angles (Altintas eq. 2.xx without
-// runout): |f_t| where the feed direction lies inside an engaged interval, else the larger end.
+// Largest uncut chip thickness h = f_t · u(θ) over the engaged angles (the chip thickness of
+// docs/cutting-model.md without runout): |f_t| where the feed direction lies inside an engaged
+// interval, else the larger end.
 double max_chip_thickness_m(const cutting::Engagement& e, const Eigen::Vector2d& f_t) {
   const double f = f_t.norm();
   if (f <= 0.0 || !e.engaged()) return 0.0;

@@ -41,6 +41,9 @@ if(TARGET drivecal AND TARGET virtual-tnc AND TARGET drivecal-monitor)
     DRIVECAL_MONITOR_EXECUTABLE="$<TARGET_FILE:drivecal-monitor>"
     VIRTUAL_TNC_EXECUTABLE="$<TARGET_FILE:virtual-tnc>")
   add_dependencies(monitor_scenario_test drivecal drivecal-monitor virtual-tnc)
+  # One at a time: each runs a virtual-tnc at twice real time and the monitor's threads; beside
+  # other scenarios on a 2-core machine a tooth breakage was once missed (the spindle torque
+  # estimate's error 16 % instead of 3 %; not reproduced in 6 serial runs, cause not found).
   gtest_discover_tests(monitor_scenario_test DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS scenario FIXTURES_REQUIRED monitor_profile TIMEOUT 900)
+    PROPERTIES LABELS scenario FIXTURES_REQUIRED monitor_profile TIMEOUT 900 RUN_SERIAL TRUE)
 endif()

@@ -53,7 +53,7 @@ void add_capture_options(CLI::App& app, CaptureJob& job) {
   app.add_option("--interval-us", job.interval_us, "scope interval, µs (100 = 10 kHz)")
       ->capture_default_str();
   app.add_option("--scope-map", job.scope_map_file,
-                 "JSON naming the control's scope channels (docs/capture-format.md)");
+                 "JSON naming the control's scope channels (docs/file-formats.md, \"Scope map\")");
   app.add_option("--flush-s", job.flush_interval_s, "longest time between flushes to disk, s")
       ->capture_default_str();
   app.add_option("--travel-min", job.travel_min_mm, "negative end of the usable travel, mm");

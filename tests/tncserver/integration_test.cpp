@@ -4,6 +4,8 @@
 #include <sys/wait.h>
 
 #include <atomic>
+#include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <memory>
 #include <random>
@@ -256,8 +258,18 @@ TEST_F(VirtualTncProcessTest, RunsAnIsoProgramUploadedOverLsv2) {
   }
   EXPECT_EQ(status(), lsv2::ProgramStatus::kFinished);
   EXPECT_TRUE(blocks_seen.count(20) == 1 && blocks_seen.count(30) == 1);
-  const auto where = lsv2::decode_axes_location(c.request(lsv2::kR_RI, selector16(22)).payload);
-  EXPECT_NEAR(where.axes.at(0).position, 0.0, 0.01);
+  // The program ends when the interpolator does; the axis then settles into X0 within its
+  // following error (seen: −0.0113 mm right at the end), so it is given a moment to arrive.
+  double x_mm = 1e9;
+  const auto settle_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+  do {
+    x_mm = lsv2::decode_axes_location(c.request(lsv2::kR_RI, selector16(22)).payload)
+               .axes.at(0)
+               .position;
+    if (std::abs(x_mm) <= 0.01) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  } while (std::chrono::steady_clock::now() < settle_deadline);
+  EXPECT_NEAR(x_mm, 0.0, 0.01);
   EXPECT_NE(tnc_->operator_command("status").find("state=finished"), std::string::npos);
 }
 

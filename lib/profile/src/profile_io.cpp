@@ -358,7 +358,10 @@ std::string profile_to_text(const Profile& profile) {
 }
 
 void write_profile_file(const Profile& profile, const std::string& file_name) {
-  const std::string text = profile_to_text(profile);
+  write_profile_text(profile_to_text(profile), file_name);
+}
+
+void write_profile_text(const std::string& text, const std::string& file_name) {
   const std::string temporary = file_name + ".tmp-" + std::to_string(::getpid());
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);

@@ -1,11 +1,8 @@
 #include "drivecal/refit/refit.hpp"
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 #include <ctime>
-#include <fstream>
 #include <limits>
 #include <numeric>
 #include <sstream>
@@ -461,22 +458,7 @@ nlohmann::ordered_json profile_document(const RefitResult& result) {
 }
 
 void write_profile(const RefitResult& result, const std::string& file_name) {
-  const std::string text = profile_document(result).dump(2) + "\n";
-  const std::string temporary = file_name + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw IoError("cannot open file for writing", temporary);
-    out << text;
-    out.flush();
-    if (!out) throw IoError("write failed", temporary, "is the disk full?");
-  }
-  std::error_code error;
-  std::filesystem::rename(temporary, file_name, error);
-  if (error) {
-    const std::string reason = error.message();
-    std::filesystem::remove(temporary, error);
-    throw IoError("cannot rename the temporary file into place: " + reason, file_name);
-  }
+  profile::write_profile_text(profile_document(result).dump(2) + "\n", file_name);
 }
 
 RefitResult refit_capture(const std::filesystem::path& capture_file, const RefitOptions& options) {

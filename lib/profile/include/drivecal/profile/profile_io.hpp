@@ -35,4 +35,8 @@ std::string profile_to_text(const Profile& profile);
 // half a profile. IoError when it cannot be written.
 void write_profile_file(const Profile& profile, const std::string& file_name);
 
+// Writes a profile document's text through a temporary in the same directory and a rename, so a
+// reader never sees half a file (write_profile_file; drivecal refit's document with extensions).
+void write_profile_text(const std::string& text, const std::string& file_name);
+
 }  // namespace drivecal::profile

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <optional>
 
 #include "detect/synthetic_cut.hpp"
 #include "drivecal/core/error.hpp"
@@ -199,6 +200,57 @@ TEST(BreakageDetector, WithoutTheLookaheadWaitsForTheNextToothAndStillDetects) {
       "[ breakage, no lookahead ] worst latency %.2f rev from the missed pass, %.2f rev "
       "from the event\n",
       l.worst_from_missed_pass_rev, l.worst_from_event_rev);
+}
+
+// The caller holds the judgements over the break (a motion transient, chatter): once the hold
+// ends, the revolutions one and two back are themselves after the break and repeat the broken
+// pattern, so only the reference pattern of the last repeating revolution before it (D6) can
+// tell. Without the lookahead, so that the fast path (one empty period) does not decide.
+TEST(BreakageDetector, DetectsABreakThatHappenedWhileTheJudgementsWereHeld) {
+  double worst = 0.0;
+  for (const Combo& c : {Combo{1000, 3}, Combo{1000, 4}, Combo{2000, 2}, Combo{2000, 4}}) {
+    for (double phase : {0.0, 0.4}) {
+      for (const double max_age_s : {1.0, 0.0}) {
+        CutOptions o;
+        o.rpm = c.rpm;
+        o.flutes = c.flutes;
+        o.seed = 23;
+        o.broken_tooth = 1;
+        o.lookahead_s = 0.0;
+        SyntheticCut probe(steady_slot(4 * kMm), o);
+        const double rev = probe.revolution_s();
+        o.breakage_t_s = time_in_slot(probe, 5.0 + phase);
+        const double hold_from_s = *o.breakage_t_s - 0.5 * rev;
+        const double hold_to_s = *o.breakage_t_s + 3.0 * rev;
+        SyntheticCut cut(steady_slot(4 * kMm), o);
+        BreakageDetectorOptions bo;
+        bo.reference_max_age_s = max_age_s;
+        BreakageDetector d(bo);
+        std::optional<double> detected_s;
+        cut.run([&](const DetectorSample& sample, const testing::SampleTruth&) {
+          DetectorSample held = sample;
+          held.hold = sample.t_s >= hold_from_s && sample.t_s <= hold_to_s;
+          const DetectorOutput& out = d.push(held);
+          if (out.has_event && !detected_s) {
+            EXPECT_EQ(out.event.type, EventType::kToothBreakage);
+            detected_s = out.event.t_s;
+          }
+        });
+        if (max_age_s == 0.0) {
+          // The history alone: the break is never seen (the defect (D6) mends).
+          EXPECT_FALSE(detected_s.has_value()) << c.rpm << " rpm, " << c.flutes << " flutes";
+          continue;
+        }
+        ASSERT_TRUE(detected_s.has_value()) << c.rpm << " rpm, " << c.flutes << " flutes";
+        // The first revolution judged after the hold: the period the hold ends in, the guard
+        // period and one revolution.
+        const double after_hold_rev = (*detected_s - hold_to_s) / rev;
+        EXPECT_LE(after_hold_rev, 1.0 + 2.0 / c.flutes) << c.rpm << " rpm, " << c.flutes;
+        worst = std::max(worst, after_hold_rev);
+      }
+    }
+  }
+  std::printf("[ breakage during a hold ] worst latency %.2f rev after the hold\n", worst);
 }
 
 TEST(BreakageDetector, RaisesNoAlarmWhenTheReferenceIsMisalignedByTheDelayUncertainty) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "drivecal/core/error.hpp"
 #include "options_check.hpp"
@@ -69,6 +70,8 @@ void BreakageDetectorOptions::validate() const {
   detail::require_above(overload_threshold, 0.0, 100.0, kWhere, "overload_threshold",
                         "overload threshold");
   detail::require_range(overload_windows, 1, 1000, kWhere, "overload_windows", "overload windows");
+  detail::require_range(reference_max_age_s, 0.0, 3600.0, kWhere, "reference_max_age_s",
+                        "reference pattern age");
 }
 
 BreakageDetector::BreakageDetector(const BreakageDetectorOptions& options)
@@ -77,6 +80,7 @@ BreakageDetector::BreakageDetector(const BreakageDetectorOptions& options)
 void BreakageDetector::rearm() noexcept {
   for (bool& l : latched_) l = false;
   overload_run_ = 0;
+  reference_valid_ = false;  // the acknowledged state is the new normal
 }
 
 void BreakageDetector::reset() noexcept {
@@ -320,6 +324,22 @@ void BreakageDetector::evaluate(const DetectorSample& s) noexcept {
       return;
     }
   }
+  // The breakage conditions on the changes d_i of the revolution's tooth periods (D5, D6): the
+  // index of the lowest, or −1.
+  const auto breakage_in = [&](const double* d) {
+    int lowest = 0;
+    double d_max = d[0];
+    for (int i = 1; i < n; ++i) {
+      if (d[i] < d[lowest]) lowest = i;
+      d_max = std::max(d_max, d[i]);
+    }
+    const bool broken = d_max - d[lowest] > options_.breakage_range_threshold &&
+                        d[lowest] < -options_.breakage_deficit_threshold &&
+                        (r[0] > -th_tip || d_max > options_.breakage_excess_threshold);
+    return std::pair<int, double>{broken ? lowest : -1, d_max - d[lowest]};
+  };
+  // Whether this revolution repeats the one before it (then it becomes the reference of (D6)).
+  bool repeats = false;
   // The tooth-period pattern against the same teeth one and two revolutions earlier (the tool's
   // runout pattern cancels; two back catches an onset spread over two revolutions):
   // d_i = r_i − r_{i+kN}, k = 1, 2, each when the virtual model was steady over k+1 revolutions.
@@ -340,18 +360,46 @@ void BreakageDetector::evaluate(const DetectorSample& s) noexcept {
       }
       d[i] = r[i] - x / wsum;
     }
-    int lowest = 0;
-    double d_max = d[0];
-    for (int i = 1; i < n; ++i) {
-      if (d[i] < d[lowest]) lowest = i;
-      d_max = std::max(d_max, d[i]);
-    }
-    if (d_max - d[lowest] > options_.breakage_range_threshold &&
-        d[lowest] < -options_.breakage_deficit_threshold &&
-        (r[0] > -th_tip || d_max > options_.breakage_excess_threshold)) {
-      raise(EventType::kToothBreakage, channel, s, acc_.period(lowest).tooth, d_max - d[lowest],
+    const auto [lowest, range] = breakage_in(d);
+    if (lowest >= 0) {
+      raise(EventType::kToothBreakage, channel, s, acc_.period(lowest).tooth, range,
             options_.breakage_range_threshold);
       return;
+    }
+    if (back == 1) {
+      repeats = true;
+      for (int i = 0; i < n; ++i) {
+        repeats = repeats && std::abs(d[i]) < options_.breakage_deficit_threshold;
+      }
+    }
+  }
+  // (D6) Against the reference pattern, when it is young enough and was taken at this load scale
+  // on the same channels.
+  bool reference_usable = reference_valid_ && n >= 2 &&
+                          !latched_[type_index(EventType::kToothBreakage)] &&
+                          s.t_s - reference_t_s_ <= options_.reference_max_age_s;
+  for (int c = 0; c < 2; ++c) {
+    reference_usable = reference_usable && reference_channels_[c] == judged_ch[c] &&
+                       (!judged_ch[c] || std::abs(ch[c].scale - reference_scale_[c]) <=
+                                             options_.max_virtual_change * ch[c].scale);
+  }
+  if (reference_usable) {
+    double d[kMaxFlutes] = {};
+    for (int i = 0; i < n; ++i) d[i] = r[i] - reference_r_[acc_.period(i).tooth];
+    const auto [lowest, range] = breakage_in(d);
+    if (lowest >= 0) {
+      raise(EventType::kToothBreakage, channel, s, acc_.period(lowest).tooth, range,
+            options_.breakage_range_threshold);
+      return;
+    }
+  }
+  if (repeats) {
+    reference_valid_ = true;
+    reference_t_s_ = s.t_s;
+    for (int i = 0; i < n; ++i) reference_r_[acc_.period(i).tooth] = r[i];
+    for (int c = 0; c < 2; ++c) {
+      reference_channels_[c] = judged_ch[c];
+      reference_scale_[c] = ch[c].scale;
     }
   }
   overload_run_ = rev > options_.overload_threshold ? overload_run_ + 1 : 0;

@@ -24,6 +24,13 @@
 //                    a period short of load, the next tooth cutting a double chip; the newest
 //                    period still cuts or a period carries the excess, which tells it from a
 //                    lost tip)
+//   d_i = r_i − p_tooth(i)  (D6: against the reference pattern p, the r of the last revolution
+//                         whose d against one revolution earlier stayed within θ_d everywhere:
+//                         a repeating pattern; kept for reference_max_age_s while the load
+//                         scale S_c stays within max_virtual_change of its own; the same three
+//                         conditions as above. So a breakage is judged at the first revolution
+//                         that can be judged after it, even when the revolutions around the
+//                         break were held or skipped and the history is itself post-break)
 //   (fast path, only with the reference's lookahead: r_0 < −θ_tip, r_i > −θ_d for 0 < i < N, the
 //    lookahead engaged and its load within max_virtual_change: one empty period is a breakage)
 //   tip loss:        r_0 < −θ_tip and r_1 < −θ_d   (an empty period after a short one)
@@ -53,6 +60,7 @@ enum class SkipReason : std::uint8_t {
   kLatched,          // judged but every event type is latched (after a tip loss)
   kHeld,             // a sample had DetectorSample::hold (the caller paused the judgements)
 };
+inline constexpr int kSkipReasonCount = static_cast<int>(SkipReason::kHeld) + 1;
 const char* to_string(SkipReason reason) noexcept;
 
 struct BreakageDetectorOptions {
@@ -79,6 +87,9 @@ struct BreakageDetectorOptions {
   double tip_loss_threshold = 0.6;  // θ_tip
   double overload_threshold = 1.0;  // θ_o (measured twice the virtual load)
   int overload_windows = 3;
+  // How long the reference pattern of (D6) stays usable after the revolution it was taken from
+  // (the tool's runout pattern relative to the load drifts with the engagement and with wear).
+  double reference_max_age_s = 1.0;
 
   void validate() const;  // InputError naming the field ("breakage.<field>")
 };
@@ -133,6 +144,12 @@ class BreakageDetector {
   double last_t_s_ = 0.0;
   bool latched_[4] = {false, false, false, false};
   int overload_run_ = 0;
+  // The reference pattern of (D6), per tooth in the spindle angle frame.
+  bool reference_valid_ = false;
+  double reference_r_[kMaxFlutes] = {};
+  double reference_t_s_ = 0.0;
+  double reference_scale_[2] = {0.0, 0.0};
+  bool reference_channels_[2] = {false, false};
 };
 
 }  // namespace drivecal::detect

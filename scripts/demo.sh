@@ -30,9 +30,6 @@ mkdir -p "$out"
 cd "$out"
 start_s=$SECONDS
 
-# The spindle's datasheet values of virtual-tnc's default machine (motor K_t; rotor, spindle and
-# tool inertia): the profile has no spindle section from the commissioning yet.
-spindle=(--spindle-torque-constant 0.3 --spindle-inertia 0.012)
 
 echo
 echo "== 1/4 commissioning X, Y and Z with the wizard (answers file, local virtual-tnc)"
@@ -47,6 +44,10 @@ fit.report = $out/refit-report
 impulse.X.accept = accept
 impulse.Y.accept = accept
 impulse.Z.accept = accept
+# the spindle's datasheet values of virtual-tnc's default machine (motor K_t,s; rotor, spindle
+# and tool inertia J_s), for the profile's spindle section
+export.spindle_kt = 0.3
+export.spindle_inertia = 0.012
 monitor.process = $out/slot.h5
 EOF
 "$drivecal" wizard machine.h5 --answers answers.txt --yes --axes X,Y,Z \
@@ -71,7 +72,7 @@ echo "== 3/4 monitoring the slot with a tooth breaking at t = 6 s (NC stop expec
 echo '{"events": [{"type": "tooth_breakage", "tooth": 1, "t_s": 6.0}]}' >tooth-breaks.json
 set +e
 "$monitor" --profile machine.json --process slot.h5 --virtual-job tooth-breaks.json \
-  "${spindle[@]}" --realtime-factor 2 --log breakage-run.h5 --summary breakage.json -q \
+  --realtime-factor 2 --log breakage-run.h5 --summary breakage.json -q \
   >breakage.log 2>&1
 breakage_exit=$?
 set -e
@@ -84,7 +85,7 @@ fi
 echo
 echo "== 4/4 adaptive feed control on the engagement steps (datasets/limits/default-limits.json)"
 "$monitor" --profile machine.json --process steps.h5 --limits "$here/datasets/limits/default-limits.json" \
-  "${spindle[@]}" --realtime-factor 2 --log afc-run.h5 --summary afc.json -q >afc.log 2>&1 || {
+  --realtime-factor 2 --log afc-run.h5 --summary afc.json -q >afc.log 2>&1 || {
   echo "demo: drivecal-monitor failed; see $out/afc.log" >&2
   tail -20 afc.log >&2
   exit 1

@@ -72,6 +72,8 @@ TEST(WizardScenario, AnswersFileRunIsInterruptedByCtrlCAndResumedToTheProfile) {
                             "connect.host = local\n"
                             "identify.axes = X\n"
                             "identify.machine = \"virtual mill, hall 0\"\n"
+                            "export.spindle_kt = 0.3\n"
+                            "export.spindle_inertia = 0.012\n"
                             "monitor.process = part.h5\n";
   std::vector<std::string> argv = {DRIVECAL_EXECUTABLE, "wizard",         capture.string(),
                                    "--answers",         answers.string(), "--yes"};
@@ -134,6 +136,13 @@ TEST(WizardScenario, AnswersFileRunIsInterruptedByCtrlCAndResumedToTheProfile) {
       std::string::npos)
       << out;
   expect_profile_with_x(dir / "m.json");
+  // The spindle's datasheet values went into the profile's spindle section.
+  const profile::Profile exported = profile::read_profile_file((dir / "m.json").string());
+  ASSERT_TRUE(exported.spindle.has_value());
+  EXPECT_DOUBLE_EQ(exported.spindle->torque_constant_Nm_per_A, 0.3);
+  ASSERT_TRUE(exported.spindle->inertia_kgm2.has_value());
+  EXPECT_DOUBLE_EQ(*exported.spindle->inertia_kgm2, 0.012);
+  EXPECT_NE(out.find("spindle section added to"), std::string::npos) << out;
   // The interrupted run stays; the accepted one is the newest (a failed gate may have added one).
   const auto c = capture::read_capture(capture);
   ASSERT_GE(c.runs.size(), 3u);
@@ -344,6 +353,8 @@ TEST(WizardScenario, InteractiveWizardInATerminalCommissionsX) {
   ASSERT_TRUE(step("Compensated bandwidth against the 250 Hz target", 600));
   ASSERT_TRUE(step("Accept the fit", 60));
   tmux.keys("Enter");
+  ASSERT_TRUE(step("Spindle motor torque constant K_t,s in N·m/A", 60));
+  tmux.keys("Enter");  // none: the profile gets no spindle section
   ASSERT_TRUE(step("Export the profile to (default m.json):", 60));
   tmux.keys("Enter");
   ASSERT_TRUE(step("Process file of the part to monitor (default pocket.h5):", 60));

@@ -163,6 +163,7 @@ class Wizard {
 
   StepOutcome connect_and_identify();
   StepOutcome datasheet_step(const ControlInfo& info, const std::string& machine);
+  void spindle_datasheet(const profile::Profile& profile);
   StepOutcome sweep_step(const std::string& axis);
   StepOutcome impulse_step(const std::string& axis);
   StepOutcome fit_step();
@@ -635,6 +636,7 @@ StepOutcome Wizard::export_step() {
          << join(missing, ", ") << ": run the wizard again on " << options_.capture_file
          << " with --axes X,Y,Z to add them.\n";
   }
+  spindle_datasheet(profile);
   const std::string target =
       ask(t_, Prompt{"export.profile", "Export the profile to", state_.profile_file, {}});
   if (fs::absolute(target) != fs::absolute(state_.profile_file)) {
@@ -651,6 +653,61 @@ StepOutcome Wizard::export_step() {
   state_.exported = true;
   save();
   return StepOutcome::kDone;
+}
+
+// The spindle drive's datasheet values, the profile's optional `spindle` section
+// (docs/profile-format.md): without them drivecal-monitor estimates no spindle torque unless its
+// command line gives them, and the breakage detector has the forces only.
+void Wizard::spindle_datasheet(const profile::Profile& profile) {
+  if (profile.spindle) {
+    out_ << "  spindle: K_t,s " << number_text(profile.spindle->torque_constant_Nm_per_A)
+         << " N·m/A"
+         << (profile.spindle->inertia_kgm2
+                 ? ", J_s " + number_text(*profile.spindle->inertia_kgm2) + " kg·m²"
+                 : std::string())
+         << " (already in the profile)\n";
+    return;
+  }
+  constexpr double kLargestDatasheetValue = 1e4;  // the profile reader's limit
+  const auto number_or_none = [&](const std::string& text) -> std::string {
+    std::string lower = text;
+    for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (lower == "none") return "";
+    const auto x = parse_number(text);
+    if (!x) return "'" + text + "' is neither a number nor 'none'";
+    if (!(*x > 0.0 && *x <= kLargestDatasheetValue)) {
+      return "must be within (0, " + number_text(kLargestDatasheetValue) + "]";
+    }
+    return "";
+  };
+  const std::string kt = ask(t_,
+                             Prompt{"export.spindle_kt",
+                                    "Spindle motor torque constant K_t,s in N·m/A (datasheet; "
+                                    "none: no spindle torque in the monitor)",
+                                    "none",
+                                    {}},
+                             number_or_none);
+  const auto kt_value = parse_number(kt);
+  if (!kt_value) return;
+  const std::string js =
+      ask(t_,
+          Prompt{"export.spindle_inertia",
+                 "Spindle inertia J_s in kg·m² (rotor, spindle, holder and tool; none: the "
+                 "acceleration torque stays in the estimate)",
+                 "none",
+                 {}},
+          number_or_none);
+  std::ifstream in(state_.profile_file);
+  std::stringstream text;
+  text << in.rdbuf();
+  nlohmann::ordered_json document = nlohmann::ordered_json::parse(text.str());
+  nlohmann::ordered_json spindle = {{"torque_constant_Nm_per_A", *kt_value}};
+  if (const auto j = parse_number(js)) spindle["inertia_kgm2"] = *j;
+  document["spindle"] = spindle;
+  const std::string updated = document.dump(2) + "\n";
+  profile::parse_profile(updated, state_.profile_file);  // what the monitor will read
+  profile::write_profile_text(updated, state_.profile_file);
+  out_ << "  spindle section added to " << state_.profile_file << "\n";
 }
 
 StepOutcome Wizard::monitor_step() {

@@ -302,6 +302,65 @@ TEST(FeedController, MakesThePeakGainFromTheMeanGainAndTheShape) {
   EXPECT_DOUBLE_EQ(t.gain_per_m, 2.0e4);
 }
 
+// Engaged states 5 ms apart at 100 %: load L_v, sensitivity G·f_t, so (A2) needs
+// o = (L_ref/k̂ − (L_v − G·f_t)) / (G·f_t).
+std::vector<VirtualLoad> steady_states(double load, double sensitivity, int count) {
+  std::vector<VirtualLoad> states(static_cast<std::size_t>(count));
+  for (int k = 0; k < count; ++k) {
+    VirtualLoad& v = states[static_cast<std::size_t>(k)];
+    v.t_nominal_s = 0.005 * k;
+    v.engaged = true;
+    v.load = load;
+    v.feed_per_tooth_m = 1e-4;
+    v.gain_per_m = sensitivity / v.feed_per_tooth_m;
+  }
+  return states;
+}
+
+TEST(FeedController, KeepsTheCornerMarginOnTheStatesAfterACorner) {
+  // L_v 400 N, G·f_t 300 N: o = (400 − 100)/300 = 1 without the margin, (400/1.1 − 100)/300
+  // = 0.879 where a state in the horizon is a corner.
+  std::vector<VirtualLoad> states = steady_states(400.0, 300.0, 40);
+  ToolLimits limits = test_limits();
+  FeedController plain;
+  plain.select_tool(limits, kReference_N);
+  ControlInput in;
+  in.upcoming = std::span<const VirtualLoad>(states.data(), states.size());
+  EXPECT_NEAR(plain.step(in).feedforward_override, 1.0, 1e-12);
+  states[20].corner = true;  // 0.1 s ahead, within the horizon
+  FeedController cornered;
+  cornered.select_tool(limits, kReference_N);
+  EXPECT_NEAR(cornered.step(in).feedforward_override, (400.0 / 1.1 - 100.0) / 300.0, 1e-12);
+  FeedControllerOptions off;
+  off.corner_margin = 0.0;
+  FeedController without(off);
+  without.select_tool(limits, kReference_N);
+  EXPECT_NEAR(without.step(in).feedforward_override, 1.0, 1e-12);
+}
+
+TEST(FeedController, LooksFurtherAheadWhenItIsSteppedLate) {
+  // Light states (the reference needs more than the maximum override), one heavy state 0.3 s
+  // ahead (nominal): beyond the horizon of a 0.1 s step (rate 1.2: 1.2·(0.05 + 4·0.02 + 0.1) =
+  // 0.276 s), within that of a 0.2 s step (rate 1.3: 0.429 s).
+  std::vector<VirtualLoad> states = steady_states(200.0, 150.0, 100);
+  states[60].load = 800.0;  // needs (400 − 650)/150 < 0
+  ToolLimits limits = test_limits();
+  limits.entry_time_s = 0.0;
+  ControlInput in;
+  in.upcoming = std::span<const VirtualLoad>(states.data(), states.size());
+  const auto second_step_feedforward = [&](double interval_s) {
+    FeedController controller;
+    controller.select_tool(limits, kReference_N);
+    in.t_s = 1.0;
+    const ControlOutput first = controller.step(in);
+    EXPECT_NEAR(first.override, 1.1, 1e-12);  // rise-limited from the entry override
+    in.t_s = 1.0 + interval_s;
+    return controller.step(in).feedforward_override;
+  };
+  EXPECT_NEAR(second_step_feedforward(0.1), limits.max_override, 1e-12);
+  EXPECT_NEAR(second_step_feedforward(0.2), 0.0, 1e-12);
+}
+
 TEST(FeedController, StepAllocatesNothing) {
   PlantOptions options;
   const Plant plant({{5.0, 3.0, 0.5, 0.3}}, options);

@@ -18,6 +18,9 @@ constexpr double kMinOverrideForPanel = 0.02;
 constexpr double kPanelUpTolerance = 0.02;
 // An overload episode ends when the measured load needs 5 % more than the minimum override.
 constexpr double kOverloadHysteresis = 0.05;
+// The interval between two step() calls is taken from ControlInput::t_s within [1, this] periods
+// (a longer gap, e.g. a lost link, counts as this many).
+constexpr double kMaxStepPeriods = 3.0;
 
 [[noreturn]] void reject(const char* field, const char* what) {
   throw InputError(what, std::string("FeedControllerOptions::") + field);
@@ -73,6 +76,15 @@ void FeedControllerOptions::validate() const {
   }
   if (!finite_positive(max_rise_per_s)) reject("max_rise_per_s", "must be > 0");
   if (stop_floor_confirmations < 1) reject("stop_floor_confirmations", "must be >= 1");
+  if (!(std::isfinite(corner_margin) && corner_margin >= 0.0 && corner_margin <= 1.0)) {
+    reject("corner_margin", "must be in [0, 1]");
+  }
+  if (!(std::isfinite(corner_angle_deg) && corner_angle_deg > 0.0 && corner_angle_deg <= 180.0)) {
+    reject("corner_angle_deg", "must be in (0, 180]");
+  }
+  if (!(std::isfinite(corner_span_s) && corner_span_s >= 0.0 && corner_span_s <= 1.0)) {
+    reject("corner_span_s", "must be in [0, 1] s");
+  }
   if (!finite_positive(feedback_time_constant_s)) {
     reject("feedback_time_constant_s", "must be > 0");
   }
@@ -82,6 +94,11 @@ void FeedControllerOptions::validate() const {
   if (!(finite_positive(load_floor_fraction) && load_floor_fraction < 1.0)) {
     reject("load_floor_fraction", "must be in (0, 1)");
   }
+}
+
+double FeedController::horizon_s(double rate, double period_s) const noexcept {
+  return std::max(rate, 0.0) *
+         (options_.response_delay_s + kLagSettlingFactor * options_.response_lag_s + period_s);
 }
 
 std::string_view to_string(ControlMode mode) noexcept {
@@ -124,6 +141,7 @@ void FeedController::select_tool(const ToolLimits& limits, double reference) noe
 
 void FeedController::reset() noexcept {
   active_ = false;
+  has_last_t_ = false;
   ratio_ = 1.0;
   integrator_ = 1.0;
   last_output_ = 1.0;
@@ -163,7 +181,8 @@ std::pair<double, double> FeedController::written_range(double delay_s) const no
 double FeedController::required_override(const VirtualLoad& state) const noexcept {
   const double sensitivity = state.gain_per_m * state.feed_per_tooth_m;  // G·f_t
   const double edge = state.load - sensitivity;                          // E
-  const double target = reference_ / ratio_;                             // L_ref / k̂
+  // L_ref / k̂, at a corner with the margin for the load's transient there.
+  const double target = reference_ / ratio_ / (state.corner ? 1.0 + options_.corner_margin : 1.0);
   if (sensitivity <= kMinFeedSensitivity * reference_) {
     return edge > target ? 0.0 : limits_.max_override;
   }
@@ -182,6 +201,17 @@ ControlOutput FeedController::step(const ControlInput& input) noexcept {
   }
   const VirtualLoad& now = input.upcoming.front();
   const double floor = options_.load_floor_fraction * reference_;
+  // T of this step: the time since the previous step, at least the nominal period (a caller that
+  // steps late must look further ahead, and the next write comes as late).
+  double period = options_.period_s;
+  if (has_last_t_ && std::isfinite(input.t_s) && input.t_s > last_t_s_) {
+    period =
+        std::clamp(input.t_s - last_t_s_, options_.period_s, kMaxStepPeriods * options_.period_s);
+  }
+  if (std::isfinite(input.t_s)) {
+    last_t_s_ = input.t_s;
+    has_last_t_ = true;
+  }
 
   // Operator's panel: effective = written · panel.
   // The read-back may show any override written within the response delay: the panel counts
@@ -233,7 +263,7 @@ ControlOutput FeedController::step(const ControlInput& input) noexcept {
           now.engaged && !in_entry && measured_past_entry &&
           std::abs(m.load - now.load) <= options_.steady_fraction * std::max(now.load, floor);
       if (steady) {
-        const double gain = std::min(options_.period_s / options_.ratio_time_constant_s, 1.0);
+        const double gain = std::min(period / options_.ratio_time_constant_s, 1.0);
         ratio_ += gain * (instant_ratio - ratio_);
         ratio_ = std::clamp(ratio_, options_.ratio_min, options_.ratio_max);
       }
@@ -252,9 +282,8 @@ ControlOutput FeedController::step(const ControlInput& input) noexcept {
     // At the fastest rate the cutter may move before the next write: the override in effect, or
     // the largest rise allowed this step.
     const double rate = std::min(
-        std::max(last_output_ * panel, last_desired_ + options_.max_rise_per_s * options_.period_s),
-        1.5);
-    const double horizon = options_.horizon_s(rate);
+        std::max(last_output_ * panel, last_desired_ + options_.max_rise_per_s * period), 1.5);
+    const double horizon = horizon_s(rate, period);
     bool any_engaged = false;
     double feedforward = limits_.max_override;
     for (const VirtualLoad& s : input.upcoming) {
@@ -289,7 +318,7 @@ ControlOutput FeedController::step(const ControlInput& input) noexcept {
       last_desired_ = limits_.entry_override;
       desired = integrator_;
     } else {
-      const double gain = std::min(options_.period_s / options_.feedback_time_constant_s, 1.0);
+      const double gain = std::min(period / options_.feedback_time_constant_s, 1.0);
       integrator_ += gain * (measured_required - integrator_);
       out.clamped_min = integrator_ < limits_.min_override;
       out.clamped_max = integrator_ > limits_.max_override;
@@ -302,8 +331,8 @@ ControlOutput FeedController::step(const ControlInput& input) noexcept {
   // Rises are rate-limited in material (decreases are not): the ratio estimate needs a few
   // measurements after an entry or a step down before the feedforward is trusted upwards.
   if (mode == ControlMode::kControl || mode == ControlMode::kEntry) {
-    desired = std::min(desired, std::max(last_desired_, limits_.min_override) +
-                                    options_.max_rise_per_s * options_.period_s);
+    desired = std::min(
+        desired, std::max(last_desired_, limits_.min_override) + options_.max_rise_per_s * period);
   }
   last_desired_ = desired;
 

@@ -32,6 +32,10 @@ struct VirtualLoad {
   double load = 0.0;              // L_v in the quantity's unit (peak_resultant_N or mean_torque_Nm)
   double gain_per_m = 0.0;        // G = ∂L/∂f_t (unit per m of feed per tooth), >= 0
   double feed_per_tooth_m = 0.0;  // nominal f_t at 100 %
+  // Within FeedControllerOptions::corner_span_s (nominal) after a change of the programmed path
+  // direction by more than corner_angle_deg (the monitor sets it from the states' path_direction):
+  // the feedforward keeps corner_margin on the load there.
+  bool corner = false;
 };
 
 // Fills a VirtualLoad from the columns of a process state (no dependency on lib/process): for
@@ -67,9 +71,18 @@ struct FeedControllerOptions {
   // control window of a sensorless estimate can carry a motion transient (an axis accelerating
   // at an entry); a real gross overload lasts.
   int stop_floor_confirmations = 2;
+  // Corners (VirtualLoad::corner): where the programmed path changes direction the machine's load
+  // overshoots its steady value for a few tooth periods (the chip interrupted at the corner's
+  // slow-down and resumed on a tool that springs back; a rigid virtual model has no such
+  // transient: on virtual-tnc's dynamometer +5–10 % for about three tooth periods at every corner
+  // of afc_steps.nc). The feedforward takes the load of those states as (1 + corner_margin) times
+  // the model's, >= 0; 0 turns it off.
+  double corner_margin = 0.1;
+  double corner_angle_deg = 10.0;  // direction change that makes a corner, (0, 180]
+  double corner_span_s = 0.03;     // nominal time after the corner that carries the margin, >= 0
 
   // Nominal-time span of the lookahead step() needs at override `max_override`:
-  // max_override · (response_delay + 3·response_lag + period).
+  // max_override · (response_delay + 4·response_lag + period).
   double horizon_s(double max_override) const noexcept;
   void validate() const;  // InputError naming the field
 };
@@ -136,6 +149,9 @@ class FeedController {
   static constexpr std::size_t kHistory = 64;  // written overrides, for the panel estimate
 
   double required_override(const VirtualLoad& state) const noexcept;
+  // The response horizon at path rate `rate` for a step of `period_s` (horizon_s of the options
+  // with the step's own period).
+  double horizon_s(double rate, double period_s) const noexcept;
   std::pair<double, double> written_range(double delay_s) const noexcept;
   void remember_written(double override) noexcept;
 
@@ -155,6 +171,8 @@ class FeedController {
   std::array<double, kHistory> written_{};
   std::size_t written_count_ = 0;
   std::uint64_t steps_ = 0;
+  double last_t_s_ = 0.0;  // ControlInput::t_s of the previous step
+  bool has_last_t_ = false;
 };
 
 }  // namespace drivecal::afc

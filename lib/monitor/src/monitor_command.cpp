@@ -1,5 +1,6 @@
 #include "drivecal/monitor/monitor_command.hpp"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cctype>
@@ -30,6 +31,14 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+
+// The monitor process's peak resident memory (getrusage: the local virtual-tnc, a child, is not
+// counted), MiB.
+double peak_memory_MiB() {
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) != 0) return 0.0;
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
 
 constexpr std::uint32_t kScopeIntervalUs = 100;  // 10 kHz
 constexpr double kDeg = 180.0 / std::numbers::pi;
@@ -294,6 +303,21 @@ json summary_to_json(const SessionSummary& s, const process::ProcessData& data,
                        {"baseline", false_baseline},
                        {"chatter", false_chatter},
                        {"overload_detections", overloads}};
+  // Per tool: the measured/virtual load ratio trend against its wear limit (docs/detection.md,
+  // "Wear tracker"); the time to the limit is null when the ratio is not rising.
+  json wear = json::array();
+  for (const detect::ToolWearState& w : s.wear) {
+    const double to_limit_s = w.time_to_limit_s();
+    wear.push_back({{"tool", w.tool},
+                    {"cut_time_s", w.cut_time_s},
+                    {"ratio", w.ratio_ewma},
+                    {"tracked", w.tracked()},
+                    {"limit_ratio", w.limit_ratio},
+                    {"slope_per_min", 60.0 * w.slope_per_s},
+                    {"limit_reached", w.limit_reached},
+                    {"time_to_limit_s", to_limit_s >= 0.0 ? json(to_limit_s) : json(nullptr)}});
+  }
+  j["wear"] = std::move(wear);
   const OverrideStats& o = s.overrides;
   json modes;
   for (int m = 0; m < 7; ++m) {
@@ -324,7 +348,8 @@ json summary_to_json(const SessionSummary& s, const process::ProcessData& data,
                  {"block_latency_max_ms", s.timing.block_latency_max_ms},
                  {"decision_latency_p50_ms", s.timing.decision_latency_p50_ms},
                  {"decision_latency_max_ms", s.timing.decision_latency_max_ms},
-                 {"blocks", s.timing.blocks}};
+                 {"blocks", s.timing.blocks},
+                 {"peak_memory_MiB", peak_memory_MiB()}};
   const ProcessorStats& p = s.processor;
   j["tracking"] = {
       {"located_fraction", p.samples > 0 ? static_cast<double>(p.located) / p.samples : 0.0},
@@ -334,6 +359,13 @@ json summary_to_json(const SessionSummary& s, const process::ProcessData& data,
       {"gaps", p.gaps},
       {"breakage_windows", p.breakage_windows},
       {"breakage_judged", p.breakage_judged}};
+  json skips = json::object();
+  for (int i = 0; i < detect::kSkipReasonCount; ++i) {
+    const auto reason = static_cast<detect::SkipReason>(i);
+    if (reason == detect::SkipReason::kNone) continue;
+    skips[detect::to_string(reason)] = p.breakage_skips[static_cast<std::size_t>(i)];
+  }
+  j["tracking"]["breakage_skipped"] = std::move(skips);
   if (s.has_dynamometer && s.validation.samples > 0) {
     const ValidationStats& v = s.validation;
     j["validation"] = {
@@ -650,6 +682,13 @@ int run_monitor(const MonitorCommand& c, std::ostream& log) {
     }
     out << "\n";
   }
+  for (const json& w : summary_json["wear"]) {
+    out << "Wear T" << w["tool"].get<int>() << ": load ratio " << w["ratio"].get<double>()
+        << " (limit " << w["limit_ratio"].get<double>() << ", " << std::showpos
+        << w["slope_per_min"].get<double>() * 100 << std::noshowpos << " %/min over "
+        << w["cut_time_s"].get<double>() << " s of steady cutting)"
+        << (w["limit_reached"].get<bool>() ? ", WEAR LIMIT REACHED" : "") << "\n";
+  }
   out << "Override written: min " << summary.overrides.min_written * 100 << " %, max "
       << summary.overrides.max_written * 100 << " %, mean in material "
       << summary.overrides.mean_in_material * 100 << " %\n";
@@ -667,7 +706,8 @@ int run_monitor(const MonitorCommand& c, std::ostream& log) {
   out << "Per sample " << summary.timing.per_sample_wall_us << " µs processing ("
       << summary.timing.per_sample_cpu_us << " µs CPU with polling); block latency p50 "
       << summary.timing.block_latency_p50_ms << " ms; link losses " << summary.link.scope_losses
-      << " scope, " << summary.link.override_losses << " override\n";
+      << " scope, " << summary.link.override_losses << " override; peak memory "
+      << summary_json["timing"]["peak_memory_MiB"].get<double>() << " MiB\n";
   log << out.str() << std::flush;
   return code;
 }

@@ -35,6 +35,11 @@ struct BlockStamp {
 };
 
 constexpr std::size_t kLatencyKeep = std::size_t{1} << 16;
+// The control stage looks for a new control window this often (wall clock): the override is
+// written at most this long after the window closed.
+constexpr double kWindowPoll_s = 0.002;
+// Without new control windows the control stage steps every this many control periods.
+constexpr double kNoWindowPeriods = 1.5;
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -123,6 +128,29 @@ MonitorSession::MonitorSession(const profile::Profile& profile, const process::P
       static_cast<std::size_t>(std::ceil(horizon_s / std::max(data.header.state_period_s, 1e-6))) +
       4;
   upcoming_.resize(std::min<std::size_t>(states, 100000));
+  // Corners: a state whose path direction differs by more than corner_angle_deg from that of a
+  // state up to corner_span_s (nominal) before it. Standstill states (direction 0) are skipped.
+  {
+    const auto& st = data.states;
+    const auto& o = options_.controller;
+    const double cos_corner = std::cos(o.corner_angle_deg * std::acos(-1.0) / 180.0);
+    corner_.assign(st.size(), 0);
+    std::size_t last_moving = st.size();  // the latest state with a direction before i
+    for (std::size_t i = 0; i < st.size(); ++i) {
+      const Eigen::Vector3d& d = st.path_direction[i];
+      if (d.squaredNorm() < 0.25) continue;
+      if (last_moving < st.size()) {
+        const Eigen::Vector3d& before = st.path_direction[last_moving];
+        if (d.dot(before) < cos_corner * d.norm() * before.norm()) {
+          for (std::size_t j = i;
+               j < st.size() && st.t_nominal_s[j] - st.t_nominal_s[i] <= o.corner_span_s; ++j) {
+            corner_[j] = 1;
+          }
+        }
+      }
+      last_moving = i;
+    }
+  }
   shared_->block_latency_ms.reserve(kLatencyKeep);
   decision_latency_ms_.reserve(kLatencyKeep);
   if (log_ != nullptr) {
@@ -337,10 +365,12 @@ void MonitorSession::control_step(double now_s, SessionSummary& summary) {
   const auto& st = data_->states;
   const afc::ControlledQuantity q = tool_limits_.quantity;
   const auto virtual_load = [&](std::size_t i) {
-    return afc::make_virtual_load(q, st.t_nominal_s[i], st.engaged[i] != 0, st.peak_resultant_N[i],
-                                  st.mean_resultant_N[i], st.resultant_gain_N_per_m[i],
-                                  st.mean_torque_Nm[i], st.torque_gain_Nm_per_m[i],
-                                  st.feed_per_tooth_m[i]);
+    afc::VirtualLoad v = afc::make_virtual_load(q, st.t_nominal_s[i], st.engaged[i] != 0,
+                                                st.peak_resultant_N[i], st.mean_resultant_N[i],
+                                                st.resultant_gain_N_per_m[i], st.mean_torque_Nm[i],
+                                                st.torque_gain_Nm_per_m[i], st.feed_per_tooth_m[i]);
+    v.corner = corner_[i] != 0;
+    return v;
   };
   std::size_t n = 0;
   if (w.located) {
@@ -354,7 +384,16 @@ void MonitorSession::control_step(double now_s, SessionSummary& summary) {
   in.t_s = w.t_s;
   in.upcoming = std::span<const afc::VirtualLoad>(upcoming_.data(), n);
   const bool torque = q == afc::ControlledQuantity::kSpindleTorque;
-  in.has_measurement = fresh && w.aligned_found && (torque ? w.has_torque : w.has_resultant);
+  // The feed override does not act on rapid moves (G0), and an axis accelerating at rapid rate
+  // puts kN of inertial artefact into the estimate's revolution peaks (in air the window's load
+  // is the raw peak): a window that ends in a rapid block is no measurement for the controller.
+  const auto in_rapid = [&](std::size_t i) {
+    return data_->blocks[st.block_index[i]].motion == process::MotionKind::kRapid;
+  };
+  const bool rapid =
+      (w.located && in_rapid(w.state_index)) || (w.aligned_found && in_rapid(w.aligned_index));
+  in.has_measurement =
+      fresh && !rapid && w.aligned_found && (torque ? w.has_torque : w.has_resultant);
   in.measured_load = torque ? w.mean_torque_Nm : w.peak_resultant_N;
   if (w.aligned_found) in.measured_state = virtual_load(w.aligned_index);
   in.measured_feed_ratio = w.feed_ratio;
@@ -523,8 +562,10 @@ SessionSummary MonitorSession::run() {
   std::string stop_reason;
   ProgramState state = ProgramState::kIdle;
   MonitorEvent event;
+  std::uint64_t polled_window = 0;
   while (stop_reason.empty()) {
-    std::this_thread::sleep_for(std::chrono::duration<double>(options_.health_period_s));
+    std::this_thread::sleep_for(
+        std::chrono::duration<double>(std::min(options_.health_period_s, kWindowPoll_s)));
     const double now_s = elapsed_s();
     if (options_.stop_request != nullptr && options_.stop_request->load()) {
       stop_reason = "interrupted by the user";
@@ -577,8 +618,16 @@ SessionSummary MonitorSession::run() {
                     outage);
       message(line);
     }
-    if (now_s >= next_control_s) {
-      next_control_s = now_s + options_.processor.control_period_s;
+    // The control stage steps on every control window the processing stage publishes: the
+    // controller's period is the machine's (scope) time, also where the wall clock runs at
+    // another rate (a local virtual-tnc faster than real time: on the wall clock it would step at
+    // half the rate its horizon assumes). Without new windows (before the stream, link lost)
+    // it steps every kNoWindowPeriods control periods of wall time (more than one, so that a
+    // window a little late on a real-time stream does not make two steps).
+    const std::uint64_t window_sequence = processor_.latest_window().sequence;
+    if (window_sequence != polled_window || now_s >= next_control_s) {
+      polled_window = window_sequence;
+      next_control_s = now_s + kNoWindowPeriods * options_.processor.control_period_s;
       // ---- events of the processing stage ----
       while (processor_.events().pop(event)) handle_event(event, summary, now_s);
       // ---- the control link ----
@@ -679,6 +728,8 @@ SessionSummary MonitorSession::run() {
   summary.wall_time_s = elapsed_s();
   summary.samples = processor_.stats().samples;
   summary.processor = processor_.stats();
+  const auto wear = processor_.wear_states();
+  summary.wear.assign(wear.begin(), wear.end());
   summary.validation = processor_.validation();
   summary.block_first_seen = processor_.block_first_seen_t_s();
   summary.link.scope_losses = sh.scope_losses.load();

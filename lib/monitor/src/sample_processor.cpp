@@ -15,19 +15,38 @@ constexpr double kTwoPi = 2.0 * std::numbers::pi;
 // Below this virtual path speed the live/virtual speed ratio is not formed (standstill, dwell).
 constexpr double kMinPathSpeed_m_per_s = 0.5e-3;
 // |mean F_xy| of the virtual states above which the window's load level is measured as the ratio
-// of the mean force vectors (below: air, the raw peak of |F_xy|).
+// of the mean force vectors (below: air, the magnitude of the measured mean force vector).
 constexpr double kMinVirtualForceForShape_N = 20.0;
 // Chatter judgement: the virtual load is steady when it changes by at most this fraction over
 // this many states (5 ms each by default).
 constexpr double kSteadyChange = 0.05;
 constexpr std::size_t kSteadyLagStates = 4;
-// Motion transients (see process()): inertial force of an axis above this, or a change of the
-// programmed path velocity vector above this between the aligned state and kTransientLookStates
-// states past the live one; the judgements pause for the hold time after the last one.
+// Motion transients (see process()): an axis's inertial force averaged over the last spindle
+// revolution above the larger of kMotionTransientForce_N and kMotionTransientLoadFraction of the
+// virtual mean resultant, or a change of the programmed path velocity vector above this between
+// the aligned state and kTransientLookStates states past the live one; the judgements pause for
+// the hold time after the last one. The estimate's error in a transient, J_e·(a − â), is at most
+// the inertial force itself: below 10 % of the load it cannot reach the breakage detector's
+// smallest threshold (θ_d = 25 % of the load, docs/detection.md).
 constexpr double kMotionTransientForce_N = 30.0;
+constexpr double kMotionTransientLoadFraction = 0.1;
+// The revolution mean of the inertial force needs the motor velocities of one revolution: kept for
+// revolutions up to this long (slower spindles: the mean over this time).
+constexpr double kLongestMeanRevolution_s = 0.7;
 constexpr double kMaxPathVelocityChange_m_per_s = 0.5e-3;
 constexpr std::size_t kTransientLookStates = 4;
 constexpr double kMotionTransientHold_s = 0.15;
+// Revolutions after a baseline alarm until the baseline detector is re-armed.
+constexpr double kBaselineRearmRevolutions = 3.0;
+// The control window's inertial correction (close_window) takes the motor velocity at the span's
+// ends as its moving average over this long: short, because a trailing average lags by half its
+// length, and at a corner (1–2 kN of inertial force for ~20 ms) every ms of lag at an end is
+// ~15 N on the window's mean. The velocity ripple of the cutting forces is negligible here
+// (±200 N at the tooth frequency moves 1.5 t of axis by ~0.2 mm/s: ~3 N on a 100 ms mean).
+constexpr double kWindowVelocityAverage_s = 0.0003;
+// After a gap in the stream (the estimator restarts) the control windows within this long after
+// the window that holds the gap carry no measurement.
+constexpr double kGapSettle_s = 0.05;
 // Validation ring: longest estimate delay handled, samples.
 constexpr std::size_t kValidationRing = 4096;
 // Band-limited validation: Q of the two sections of a 4th-order Butterworth low-pass
@@ -207,7 +226,20 @@ SampleProcessor::SampleProcessor(const profile::Profile& profile, const process:
     chatter_ = std::make_unique<chatter::ChatterDetector>(chatter_options(options_));
     chatter_window_s_ = chatter_->options().window_samples / options_.sample_rate_hz;
   }
-  for (int a = 0; a < 3; ++a) force_per_torque_[a] = estimator_.axis(a).force_per_torque_N_per_Nm();
+  for (int a = 0; a < 3; ++a) {
+    force_per_torque_[a] = estimator_.axis(a).force_per_torque_N_per_Nm();
+    inertia_kgm2_[static_cast<std::size_t>(a)] = estimator_.axis(a).inertia_kgm2();
+  }
+  revolution_velocity_ring_.assign(
+      static_cast<std::size_t>(std::ceil(kLongestMeanRevolution_s * options_.sample_rate_hz)) + 2,
+      {0.0, 0.0, 0.0});
+  for (std::size_t a = 0; a < 3; ++a) {
+    inertia_force_per_acceleration_[a] = inertia_kgm2_[a] * force_per_torque_[a];
+  }
+  window_velocity_ring_.assign(
+      std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(kWindowVelocityAverage_s *
+                                                                    options_.sample_rate_hz))),
+      {0.0, 0.0, 0.0});
   tool_ = data.header.tool.id;
   flutes_ = data.header.tool.flutes;
   decimation_ = std::max<std::size_t>(
@@ -335,9 +367,16 @@ void SampleProcessor::process(const RawSample& s) noexcept {
     tracker_.reset();
     breakage_.reset();
     baseline_.reset();
+    baseline_rearm_pending_ = false;
     if (chatter_) chatter_->reset();
     have_angle_ = false;
     have_position_ = false;
+    revolution_velocity_count_ = 0;
+    window_velocity_count_ = 0;
+    window_velocity_sum_ = {};
+    level_start_.velocity_valid = false;
+    level_boundaries_ = 0;
+    last_gap_t_s_ = s.t_s;
     dyn_count_ = 0;
     band_count_ = 0;
     band_state_ = {};
@@ -383,6 +422,7 @@ void SampleProcessor::process(const RawSample& s) noexcept {
     last_angle_rad_ = angle;
     unwrapped_rad_ = 0.0;
     revolution_start_rad_ = 0.0;
+    tooth_start_rad_ = 0.0;
     revolution_peak_N_ = 0.0;
   } else {
     double d = angle - last_angle_rad_;
@@ -440,15 +480,41 @@ void SampleProcessor::process(const RawSample& s) noexcept {
   // cut as air would let the idle-torque learner take the cutting torque as the idle level.
   if (chatter_ && chatter_->in_chatter()) ds.hold = true;
   // Motion transients: while an axis accelerates the estimate carries J_e·(a − â) (the 10 Hz
-  // differentiator's lag, docs/estimation.md §2), hundreds of N at a direction change. Where the
-  // estimator's inertial force or the programmed path velocity (virtual states between the
-  // aligned and a little beyond the live one) changes, the judgements pause for
-  // kMotionTransientHold_s.
+  // differentiator's lag, docs/estimation.md §2), hundreds of N at a direction change. Where an
+  // axis's inertial force averaged over the last spindle revolution, J_e·(Ω(t) − Ω(t − T_rev))/
+  // T_rev·η·2π/l, or the programmed path velocity (virtual states between the aligned and a
+  // little beyond the live one) changes, the judgements pause for kMotionTransientHold_s.
+  // The mean over a revolution is blind to the table's vibration at the spindle frequency and its
+  // harmonics: a broken tooth shakes the axes once per revolution (hundreds of N of inertial
+  // force at 1000 rev/min), and a per-sample criterion would hold the very judgement that must
+  // report it, for as long as the cut lasts.
   bool transient = false;
-  for (int a = 0; a < 3; ++a) {
-    const auto& ax = e.axes[static_cast<std::size_t>(a)];
-    transient = transient ||
-                std::abs(ax.inertia_torque_Nm) * force_per_torque_[a] > kMotionTransientForce_N;
+  {
+    const std::size_t capacity = revolution_velocity_ring_.size();
+    revolution_velocity_head_ = (revolution_velocity_head_ + 1) % capacity;
+    for (std::size_t a = 0; a < 3; ++a)
+      revolution_velocity_ring_[revolution_velocity_head_][a] = s.velocity_rad_per_s[a];
+    if (revolution_velocity_count_ < capacity) ++revolution_velocity_count_;
+    const double per_revolution =
+        omega > 0.0 ? kTwoPi / (omega * T) : static_cast<double>(capacity);
+    const std::size_t m = std::min<std::size_t>(
+        revolution_velocity_count_ - 1,
+        static_cast<std::size_t>(
+            std::clamp(std::round(per_revolution), 1.0, static_cast<double>(capacity - 1))));
+    const double limit_N =
+        std::max(kMotionTransientForce_N, t.aligned_found ? kMotionTransientLoadFraction *
+                                                                st.mean_resultant_N[t.aligned_index]
+                                                          : 0.0);
+    if (m > 0) {
+      const auto& back =
+          revolution_velocity_ring_[(revolution_velocity_head_ + capacity - m) % capacity];
+      for (std::size_t a = 0; a < 3; ++a) {
+        const double mean_acceleration_rad_per_s2 =
+            (s.velocity_rad_per_s[a] - back[a]) / (static_cast<double>(m) * T);
+        transient = transient || std::abs(inertia_force_per_acceleration_[a] *
+                                          mean_acceleration_rad_per_s2) > limit_N;
+      }
+    }
   }
   if (t.aligned_found && t.found) {
     const std::size_t j = t.aligned_index;
@@ -463,10 +529,22 @@ void SampleProcessor::process(const RawSample& s) noexcept {
   if (b.window_complete) {
     ++stats_.breakage_windows;
     if (b.judged) ++stats_.breakage_judged;
+    ++stats_.breakage_skips[static_cast<std::size_t>(b.skip)];
   }
   if (b.has_event) push_detection(b.event, EventSource::kVirtualModel);
+  // The baseline is a comparison, not a guard: re-armed kBaselineRearmRevolutions after each of
+  // its alarms (as in lib/detect's comparison), so that a false alarm at an entry does not latch
+  // it for the rest of the run and each episode counts once.
+  if (baseline_rearm_pending_ && unwrapped_rad_ >= baseline_rearm_at_rad_) {
+    baseline_.rearm();
+    baseline_rearm_pending_ = false;
+  }
   const detect::DetectorOutput& base = baseline_.push(ds);
-  if (base.has_event) push_detection(base.event, EventSource::kBaseline);
+  if (base.has_event) {
+    push_detection(base.event, EventSource::kBaseline);
+    baseline_rearm_pending_ = true;
+    baseline_rearm_at_rad_ = unwrapped_rad_ + kTwoPi * kBaselineRearmRevolutions;
+  }
   const detect::WearOutput& w = wear_.push(ds);
   if (w.has_event) push_detection(w.event, EventSource::kVirtualModel);
   if (chatter_) {
@@ -519,12 +597,40 @@ void SampleProcessor::process(const RawSample& s) noexcept {
     revolution_peak_N_ = 0.0;
   }
   window_resultant_sum_ += resultant_N;
-  window_force_sum_ += Eigen::Vector2d(e.tool_tip_force_N.x(), e.tool_tip_force_N.y());
+  // The level is the uncompensated estimate's: its inertial term is exactly J_e·â (no compensator
+  // after it), so close_window can replace it by the exact one; the compensator's job, the
+  // structural dynamics above the drive's bandwidth, averages out of a 100 ms mean (unity gain
+  // at DC).
+  level_.force +=
+      Eigen::Vector2d(e.tool_tip_uncompensated_force_N.x(), e.tool_tip_uncompensated_force_N.y());
+  {
+    std::array<double, 3>& oldest =
+        window_velocity_ring_[window_velocity_count_ % window_velocity_ring_.size()];
+    for (std::size_t a = 0; a < 3; ++a) {
+      level_.inertia[a] += e.axes[a].inertia_torque_Nm * force_per_torque_[a];
+      const double v = s.velocity_rad_per_s[a];
+      window_velocity_sum_[a] +=
+          v - (window_velocity_count_ >= window_velocity_ring_.size() ? oldest[a] : 0.0);
+      oldest[a] = v;
+    }
+    ++window_velocity_count_;
+  }
   if (t.aligned_found) {
     const std::size_t i = t.aligned_index;
-    window_virtual_mean_sum_ += st.mean_resultant_N[i];
-    window_virtual_peak_sum_ += st.peak_resultant_N[i];
-    window_virtual_force_sum_ += Eigen::Vector2d(st.mean_force_N[i].x(), st.mean_force_N[i].y());
+    level_.virtual_mean += st.mean_resultant_N[i];
+    level_.virtual_peak += st.peak_resultant_N[i];
+    level_.virtual_force += Eigen::Vector2d(st.mean_force_N[i].x(), st.mean_force_N[i].y());
+  }
+  level_.samples += 1.0;
+  if (flutes_ > 0 && unwrapped_rad_ - tooth_start_rad_ >= kTwoPi / flutes_) {
+    const double pitch = kTwoPi / flutes_;
+    tooth_start_rad_ += pitch * std::floor((unwrapped_rad_ - tooth_start_rad_) / pitch);
+    LevelSums& mark = level_boundaries_ == 0 ? level_first_ : level_last_;
+    mark = level_;
+    mark.velocity_valid = window_velocity_count_ >= window_velocity_ring_.size();
+    const double ring = static_cast<double>(window_velocity_ring_.size());
+    for (std::size_t a = 0; a < 3; ++a) mark.velocity[a] = window_velocity_sum_[a] / ring;
+    ++level_boundaries_;
   }
   window_torque_sum_ += torque_Nm;
   if (++window_count_ >= window_samples_) close_window(s);
@@ -623,16 +729,61 @@ void SampleProcessor::close_window(const RawSample& s) noexcept {
                                : std::max(window_max_resultant_, revolution_peak_N_);
   w.peak_resultant_N = w.raw_peak_resultant_N;
   w.level_ratio = std::nan("");
-  const double virtual_force_N = window_virtual_force_sum_.norm() / n;
+  // The level's span: the whole tooth periods between the window's first and latest tooth-period
+  // boundary; the whole window without two of them (spindle stopped, no flutes known).
+  const auto velocity_now = [&] {
+    LevelSums now = level_;
+    now.velocity_valid = window_velocity_count_ >= window_velocity_ring_.size();
+    const double ring = static_cast<double>(window_velocity_ring_.size());
+    for (std::size_t a = 0; a < 3; ++a) now.velocity[a] = window_velocity_sum_[a] / ring;
+    return now;
+  };
+  const LevelSums end = level_boundaries_ >= 2 ? level_last_ : velocity_now();
+  const LevelSums& begin = level_boundaries_ >= 2 ? level_first_ : level_start_;
+  const double span = end.samples - begin.samples;
+  const Eigen::Vector2d virtual_force_sum = end.virtual_force - begin.virtual_force;
+  const double virtual_force_N = span > 0.0 ? virtual_force_sum.norm() / span : 0.0;
+  // The estimate's inertial term J_e·â lags the programmed motion (the differentiator, docs/
+  // estimation.md §2): at a path corner the window carries J_e·(a − â), 1–2 kN for a few tens of
+  // ms, which the vector mean keeps. Over the span, though, the mean of the true acceleration is
+  // exact without differentiating: (Ω(end) − Ω(begin)) / span. So the span's force sum takes the
+  // estimator's inertial force back out and the exact one in (the velocities at both ends as
+  // moving averages over kWindowVelocityAverage_s). No virtual-model input: the measurement
+  // stays the machine's.
+  Eigen::Vector2d force_sum = end.force - begin.force;
+  if (begin.velocity_valid && end.velocity_valid) {
+    estimation::AxisForces correction;
+    correction.count = 3;
+    for (std::size_t a = 0; a < 3; ++a) {
+      const double delta_velocity = end.velocity[a] - begin.velocity[a];
+      correction.force_N[a] =
+          (end.inertia[a] - begin.inertia[a]) -
+          inertia_force_per_acceleration_[a] * delta_velocity * options_.sample_rate_hz;
+    }
+    const Eigen::Vector3d c = estimator_.kinematics().tool_tip_force_N(correction);
+    force_sum += Eigen::Vector2d(c.x(), c.y());
+  }
   if (virtual_force_N > kMinVirtualForceForShape_N) {
     // k = |mean F_xy measured| / |mean F_xy virtual|: zero-mean content (noise, the vibration at
     // entries and exits, chatter) averages out of the vector means, not out of mean |F|.
-    w.level_ratio = window_force_sum_.norm() / window_virtual_force_sum_.norm();
-    w.peak_resultant_N = w.level_ratio * window_virtual_peak_sum_ / n;
-    w.mean_resultant_N = w.level_ratio * window_virtual_mean_sum_ / n;
+    w.level_ratio = force_sum.norm() / virtual_force_sum.norm();
+    w.peak_resultant_N = w.level_ratio * (end.virtual_peak - begin.virtual_peak) / span;
+    w.mean_resultant_N = w.level_ratio * (end.virtual_mean - begin.virtual_mean) / span;
+  } else if (span > 0.0) {
+    // Where the model has no load (air) there is no shape to scale: the load is the corrected
+    // mean force vector's magnitude (a lower bound of the peak). The raw revolution peaks of the
+    // estimate are its noise's extremes (200–600 N with no load at all) and, after rapid moves,
+    // kN of inertial lag; they stay in raw_peak_resultant_N.
+    w.peak_resultant_N = w.mean_resultant_N = force_sum.norm() / span;
   }
   w.has_torque = has_spindle_;
   w.mean_torque_Nm = window_torque_sum_ / n;
+  // A window with a gap, or right after one, is no measurement: the estimator restarted in it
+  // (its differentiator and compensator settle for a few tens of ms).
+  if (s.t_s - last_gap_t_s_ < n / options_.sample_rate_hz + kGapSettle_s) {
+    w.has_resultant = false;
+    w.has_torque = false;
+  }
   double ratio = effective_override_.load(std::memory_order_relaxed);
   if (t.aligned_found) {
     const double v_virtual = data_->states.path_velocity_m_per_s[t.aligned_index];
@@ -646,9 +797,13 @@ void SampleProcessor::close_window(const RawSample& s) noexcept {
   }
   window_count_ = 0;
   window_resultant_sum_ = window_torque_sum_ = window_peak_sum_ = 0.0;
-  window_virtual_mean_sum_ = window_virtual_peak_sum_ = 0.0;
-  window_force_sum_.setZero();
-  window_virtual_force_sum_.setZero();
+  level_start_ = velocity_now();
+  level_start_.force.setZero();
+  level_start_.virtual_force.setZero();
+  level_start_.virtual_peak = level_start_.virtual_mean = level_start_.samples = 0.0;
+  level_start_.inertia = {};
+  level_ = LevelSums{};
+  level_boundaries_ = 0;
   window_max_resultant_ = 0.0;
   window_revolutions_ = 0;
 }

@@ -82,6 +82,7 @@ class AxisForceEstimator {
   double sample_time_s() const noexcept { return sample_time_s_; }
   // η·2π/l in N per N·m (eq. 2).
   double force_per_torque_N_per_Nm() const noexcept { return force_per_torque_; }
+  double inertia_kgm2() const noexcept { return inertia_kgm2_; }  // J_e of eq. (1)
   const CompensatorFilter& compensator() const noexcept { return compensator_; }
   const AccelerationDifferentiator& differentiator() const noexcept { return differentiator_; }
   // The LuGre bristle state z (rad).

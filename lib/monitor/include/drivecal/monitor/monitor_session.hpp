@@ -4,8 +4,8 @@
 //
 //   receiver thread   ScopeSource::next() → RawSample → SPSC ring (never blocks on the consumer)
 //   processing thread ring → SampleProcessor::process() per sample (no allocation)
-//   control stage     the calling thread: every 20 ms the link health, every control period
-//                     (10 Hz) afc::FeedController on the latest ControlWindow and the lookahead,
+//   control stage     the calling thread: every 2 ms the link health; on every new ControlWindow
+//                     (10 Hz of scope time) afc::FeedController on it and the lookahead,
 //                     the override written through the ControlLink, reactions to events,
 //                     /control and /blocks rows, the status line
 //   logging           runlog::RunLogWriter's own thread (rows pushed by the stages above)
@@ -42,8 +42,10 @@ struct SessionOptions {
   bool control_enabled = true;
   double link_timeout_s = 0.05;        // no sample for this long: the link is lost
   double reconnect_interval_s = 0.25;  // between reconnection attempts
-  double health_period_s = 0.02;       // the control stage's health check
-  double status_period_s = 0.25;       // status line callback
+  // The control stage's health check, at least this often (it looks for new control windows,
+  // and checks the link with them, every 2 ms).
+  double health_period_s = 0.02;
+  double status_period_s = 0.25;  // status line callback
   // After a feed hold, stop the program after this long (local virtual-tnc's simulated
   // operator; a person at a real machine decides). < 0: never.
   double feed_hold_stop_after_s = 2.0;
@@ -117,6 +119,8 @@ struct SessionSummary {
   LinkStats link;
   TimingStats timing;
   ProcessorStats processor;
+  // Each tool's wear state at the end (lib/detect WearTracker, in order of appearance).
+  std::vector<detect::ToolWearState> wear;
   ValidationStats validation;
   bool has_dynamometer = false;
   bool has_cutting_torque = false;
@@ -180,6 +184,9 @@ class MonitorSession {
   afc::FeedController controller_;
   process::ProcessLocator lookahead_locator_;
   std::vector<afc::VirtualLoad> upcoming_;
+  // Per virtual state: within the controller's corner span after a programmed direction change
+  // (afc::VirtualLoad::corner), from the states' path_direction at set-up.
+  std::vector<std::uint8_t> corner_;
   runlog::BlockSummarizer blocks_;
   std::unique_ptr<Shared> shared_;
   std::function<void(const StatusLine&)> status_cb_;

@@ -15,6 +15,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -88,12 +89,14 @@ struct ControlWindow {
   bool has_resultant = false;
   // The controlled "peak resultant": where the aligned virtual states cut (|mean F_xy| of the
   // states > 20 N), level_ratio · their mean peak_resultant_N, with level_ratio = |Σ F_xy
-  // estimated| / |Σ mean_force_xy virtual| over the window (vector means: zero-mean noise and
-  // vibration average out); else raw_peak_resultant_N. mean_resultant_N likewise.
+  // estimated| / |Σ mean_force_xy virtual| over the whole tooth periods of the window (vector
+  // means: zero-mean noise and vibration average out), Σ F_xy estimated from the uncompensated
+  // estimate with its inertial term at the exact mean acceleration (close_window); else (air)
+  // |Σ F_xy estimated| / samples. mean_resultant_N likewise.
   double peak_resultant_N = 0.0;
   double raw_peak_resultant_N = 0.0;  // mean of the revolution peaks of |F_xy| in the window
   double level_ratio = 0.0;           // NaN in air
-  double mean_resultant_N = 0.0;      // see above (air: mean |F_xy|)
+  double mean_resultant_N = 0.0;      // see above
   bool has_torque = false;
   double mean_torque_Nm = 0.0;
   double feed_ratio = 1.0;    // live path speed / virtual path speed (f_t,actual / f_t,virtual)
@@ -137,6 +140,9 @@ struct ProcessorStats {
   std::uint64_t log_rows_dropped = 0;
   std::uint64_t breakage_judged = 0;  // revolutions the breakage detector judged
   std::uint64_t breakage_windows = 0;
+  // Completed tooth periods per detect::SkipReason (index kNone: judged), for the summary's
+  // account of why revolutions were not judged.
+  std::array<std::uint64_t, detect::kSkipReasonCount> breakage_skips{};
 };
 
 class SampleProcessor {
@@ -167,6 +173,8 @@ class SampleProcessor {
   const estimation::ForceEstimator& estimator() const noexcept { return estimator_; }
   const ProcessTracker& tracker() const noexcept { return tracker_; }
   const ProcessorStats& stats() const noexcept { return stats_; }
+  // The wear tracker's tool states (read once processing has stopped).
+  std::span<const detect::ToolWearState> wear_states() const noexcept { return wear_.tools(); }
   ValidationStats validation() const noexcept;
   bool has_spindle_torque() const noexcept { return has_spindle_; }
   double estimate_delay_s() const noexcept { return delay_s_; }
@@ -196,6 +204,14 @@ class SampleProcessor {
   std::unique_ptr<chatter::ChatterDetector> chatter_;
   double chatter_window_s_ = 0.0, last_unsteady_t_s_ = -1e9;
   double transient_until_t_s_ = -1e9;
+  // Motor velocities of the last revolution (at most kLongestMeanRevolution_s), for the
+  // revolution mean of the inertial force (with inertia_force_per_acceleration_).
+  std::vector<std::array<double, 3>> revolution_velocity_ring_;
+  std::size_t revolution_velocity_head_ = 0, revolution_velocity_count_ = 0;
+  // Re-arming of the baseline detector after its alarms (unwrapped spindle angle).
+  bool baseline_rearm_pending_ = false;
+  double baseline_rearm_at_rad_ = 0.0;
+  std::array<double, 3> inertia_kgm2_{};  // J_e per axis (X, Y, Z)
   std::array<double, 3> force_per_torque_{};
   bool has_spindle_ = false;
   SpscRing<MonitorEvent> events_;
@@ -221,9 +237,31 @@ class SampleProcessor {
   std::size_t window_samples_ = 1000, window_count_ = 0;
   double window_resultant_sum_ = 0.0, window_torque_sum_ = 0.0, window_peak_sum_ = 0.0;
   double window_max_resultant_ = 0.0;
-  double window_virtual_mean_sum_ = 0.0, window_virtual_peak_sum_ = 0.0;
-  Eigen::Vector2d window_force_sum_ = Eigen::Vector2d::Zero();
-  Eigen::Vector2d window_virtual_force_sum_ = Eigen::Vector2d::Zero();
+  // The control window's level (close_window): sums since the window began, and as they were at
+  // the window's start and at its first and latest tooth-period boundary. The level is formed
+  // over the whole tooth periods between those boundaries: the estimate's force varies over a
+  // tooth period, the virtual states' mean force does not, so a fractional tooth period in the
+  // window biases the measured level (100 ms = 13⅓ tooth periods at 2000 rev/min, four flutes:
+  // ±2–4 % per window).
+  struct LevelSums {
+    Eigen::Vector2d force = Eigen::Vector2d::Zero();          // Σ F_xy estimated, N
+    Eigen::Vector2d virtual_force = Eigen::Vector2d::Zero();  // Σ mean F_xy of the aligned states
+    double virtual_peak = 0.0, virtual_mean = 0.0;            // Σ peak / mean |F_xy| virtual
+    std::array<double, 3> inertia{};  // Σ J_e·â·η·2π/l per axis (the estimator's inertial force)
+    std::array<double, 3> velocity{};  // Ω here, moving average over window_velocity_ring_
+    bool velocity_valid = false;
+    double samples = 0.0;
+  };
+  LevelSums level_, level_start_, level_first_, level_last_;
+  int level_boundaries_ = 0;      // tooth-period boundaries in the window so far
+  double last_gap_t_s_ = -1e9;    // the latest after_gap sample (the estimator was reset)
+  double tooth_start_rad_ = 0.0;  // unwrapped angle of the current tooth period's start
+  // J_e·η·2π/l per axis (N per rad/s²), and the motor velocity's moving average for the window's
+  // inertial correction (close_window).
+  std::array<double, 3> inertia_force_per_acceleration_{};
+  std::vector<std::array<double, 3>> window_velocity_ring_;
+  std::array<double, 3> window_velocity_sum_{};
+  std::size_t window_velocity_count_ = 0;
   int window_revolutions_ = 0;
   std::uint64_t window_sequence_ = 0;
   mutable std::mutex window_mutex_;  // held for the copy only (10 Hz)

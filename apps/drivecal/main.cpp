@@ -120,6 +120,9 @@ int main(int argc, char** argv) {
   refit_cmd->add_option("--sample-rate", refit.sample_rate_hz,
                         "runtime sample rate the compensator is built for, Hz (default: the "
                         "impulse runs' rate)");
+  refit_cmd->add_flag("--fit-channel-delay", refit.fit_channel_delay,
+                      "also fit a lead of the hammer channel against the drive's (an external "
+                      "DAQ's filters; kept only where it is significant)");
   refit_cmd->add_flag("-q,--quiet", refit.quiet, "no summary table");
 
   drivecal::machining::VirtualCommand virt;

@@ -104,6 +104,31 @@ TEST(MeasuredValidation, RemovesTheExponentialWindowWithTheFit) {
   EXPECT_LT(c.bandwidth_hz, 60.0) << c.brief_report();
 }
 
+// The fit's channel delay (docs/modal-fit.md §8a) is removed from H1 as from the fit's data (V1'):
+// an H1 that leads by 55 µs checks exactly like the delay-free one; without the correction only
+// |e^{σ_w τ_d}| = 1 − 2.75·10⁻⁴ differs (|C·H1| = |C|·|H1|).
+TEST(MeasuredValidation, RemovesTheFitsChannelDelayFromH1) {
+  const CompensatorResult& r = design();
+  constexpr double kDelay_s = -55e-6;
+  const auto coherence = [](double) { return 0.99; };
+  const frf::FrfData plain = measure(seed_like, 1000.0, coherence, 10, 0.2, false);
+  const frf::FrfData delayed =
+      measure([&](std::complex<double> s) { return std::exp(-s * kDelay_s) * seed_like(s); },
+              1000.0, coherence, 10, 0.2, false);
+  const modal::ModalModel fit = testing::seed_like_model();
+  const MeasuredValidation a = validate_on_measured_frf(r.compensator, plain, fit);
+  MeasuredValidationOptions with_delay;
+  with_delay.channel_delay_s = kDelay_s;
+  const MeasuredValidation b = validate_on_measured_frf(r.compensator, delayed, fit, with_delay);
+  EXPECT_NEAR(b.bandwidth_hz, a.bandwidth_hz, 1e-9);
+  EXPECT_NEAR(b.worst_deviation, a.worst_deviation, 1e-12);
+  const MeasuredValidation c = validate_on_measured_frf(r.compensator, delayed, fit);
+  EXPECT_NEAR(c.worst_deviation, a.worst_deviation, 1e-3);
+  MeasuredValidationOptions bad;
+  bad.channel_delay_s = std::nan("");
+  EXPECT_THROW(validate_on_measured_frf(r.compensator, delayed, fit, bad), InputError);
+}
+
 TEST(MeasuredValidation, StopsWhereTheCoherenceIsLost) {
   const CompensatorResult& r = design();
   const frf::FrfData d =

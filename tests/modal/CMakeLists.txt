@@ -12,6 +12,7 @@ drivecal_test(modal_test
     modal_refinement_test.cpp
     modal_fit_test.cpp
     modal_fit_overrides_test.cpp
+    channel_delay_test.cpp
   DEPS drivecal::modal drivecal::sim)
 # White-box test of the private analytic derivatives (term_model_test.cpp).
 target_include_directories(modal_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/modal/src)

@@ -85,9 +85,12 @@ void print_debug(const AxisRefit& a, const compensator::FrfFunction& truth) {
   const auto& fd = a.frf->frf;
   for (std::size_t k = 0; k < fd.frequency_hz.size(); k += 8) {
     const double f = fd.frequency_hz[k];
+    constexpr double kDeg = 180.0 / 3.141592653589793;
     std::cout << "  line " << f << " |H1| " << std::abs(fd.h1[k]) << " fit "
               << std::abs(a.modal->model.evaluate(f)) << " true " << std::abs(truth(f)) << " coh "
-              << fd.coherence[k] << "\n";
+              << fd.coherence[k] << " arg(H1/G_true) " << kDeg * std::arg(fd.h1[k] / truth(f))
+              << " deg, arg(G_fit/G_true) "
+              << kDeg * std::arg(a.modal->model.evaluate(f) / truth(f)) << " deg\n";
   }
   for (const auto& t : a.compensator->trace) {
     std::cout << "  x=" << t.log10_noise_ratio << " f_c=" << t.output_filter_corner_hz
@@ -117,9 +120,11 @@ void expect_bandwidth_targets(const AxisRefit& a, const compensator::FrfFunction
   // more than the machine gets, within the criterion's 10 % (the fit's figure alone may be: on
   // virtual-tnc's X it is claimed up to the fit's band, 331-344 Hz, where the machine gets
   // 303-322).
-  // Strictly (±10 % on the true FRF) it is reported; asserted at the measured check's resolution:
-  // the measured H1 of virtual-tnc carries the force channel's anti-alias lag (+5° at 260 Hz),
-  // which no check on the measured FRF can tell from the plant's.
+  // Strictly (±10 % on the true FRF) it is reported; asserted at the measured check's resolution.
+  // The force channel's anti-alias lag on virtual-tnc (H1 leads by 2–7° over 100–300 Hz) is not
+  // the cause: the check is on |C·H1| = |C|·|H1|, the fit carries the lead in its residues with |G|
+  // right to second order, and the channel delay the fit can estimate is not significant here
+  // (docs/modal-fit.md §8a; seed 3 still claims 336 Hz against 302 Hz true, +11 %).
   ASSERT_TRUE(a.compensator->measured) << name;
   if (b.verified_hz() > 1.10 * b.true_hz + 1.0) {
     std::cout << "[ measured ] " << name << ": strictly over-claimed: " << b.verified_hz()

@@ -404,6 +404,8 @@ CompensatorOptions with_band(const modal::ModalFitResult& fit, const Compensator
   if (band_max_hz > 0 && (!o.model_band_max_hz || *o.model_band_max_hz > band_max_hz)) {
     o.model_band_max_hz = band_max_hz;
   }
+  // The measured FRF is checked with the fit's channel delay removed (measured_validation.hpp).
+  o.measured.channel_delay_s = fit.summary.channel_delay_s;
   return o;
 }
 

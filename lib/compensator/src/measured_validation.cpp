@@ -39,6 +39,9 @@ void MeasuredValidationOptions::validate() const {
   if (!(max_relative_error > 0.0) || !std::isfinite(max_relative_error)) {
     throw InputError("must be positive and finite", "MeasuredValidationOptions.max_relative_error");
   }
+  if (!std::isfinite(channel_delay_s)) {
+    throw InputError("must be finite", "MeasuredValidationOptions.channel_delay_s");
+  }
 }
 
 std::string MeasuredValidation::brief_report() const {
@@ -72,6 +75,13 @@ MeasuredFrfCheck::MeasuredFrfCheck(const frf::FrfData& measured, const modal::Mo
     const double f = measured.frequency_hz[k];
     if (!(f > 0.0) || f > max_frequency_hz) continue;
     std::complex<double> ratio = measured.h1[k];
+    if (options.channel_delay_s != 0.0) {
+      // (V1') the fit's channel delay removed: the data's s includes the window's σ (always, the
+      // lines are windowed whether or not the window is corrected for below).
+      const double data_sigma =
+          measured.exponential_window_tau_s > 0 ? 1.0 / measured.exponential_window_tau_s : 0.0;
+      ratio *= std::exp(std::complex<double>(data_sigma, kTwoPi * f) * options.channel_delay_s);
+    }
     if (sigma_w > 0.0) {
       const std::complex<double> windowed = fit.evaluate_s({sigma_w, kTwoPi * f});
       ratio *= std::abs(windowed) > 0.0 ? fit.evaluate(f) / windowed : 0.0;

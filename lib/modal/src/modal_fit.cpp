@@ -86,6 +86,7 @@ class Fitter {
                        bool exploratory) const {
     const ResidueFitResult linear = fit_residues(data_, model, options_.residues);
     RefinementOptions refinement = options_.refinement;
+    refinement.fit_channel_delay = refinement.fit_channel_delay && !delay_fixed_;
     if (exploratory) {
       refinement.function_tolerance =
           std::max(refinement.function_tolerance, kExploratoryTolerance);
@@ -104,11 +105,14 @@ class Fitter {
   // observations: the window correlates neighbouring lines (WeightedFrf::line_correlation), and
   // counting each line as independent would credit a term fitted to one wiggle of the noise with
   // κ times the evidence it has.
-  double bic(const ModalModel& model, double cost) const {
+  // With the channel delay fitted, k counts it (§8a).
+  double bic(const ModalModel& model, double cost, bool delay_fitted) const {
     const double n = 2.0 * static_cast<double>(data_.size());
     const double n_eff = n / data_.line_correlation;
-    const double k = static_cast<double>(
-        detail::layout_of(model, !options_.residues.constrain_static_gain).size());
+    const double k =
+        static_cast<double>(
+            detail::layout_of(model, !options_.residues.constrain_static_gain).size()) +
+        (delay_fitted ? 1.0 : 0.0);
     return n_eff * std::log(2.0 * std::max(cost, cost_floor_) / n) + k * std::log(n_eff);
   }
 
@@ -154,6 +158,9 @@ class Fitter {
     return local_median(mode, [&](std::size_t f) { return data_.coherence[f]; });
   }
 
+  // Fits keep the data's channel delay instead of refining it (the delay's significance test).
+  void fix_delay(bool fixed) noexcept { delay_fixed_ = fixed; }
+
   // The mode's peak in the data over the FRF's level there.
   double local_contribution(const Mode& mode) const {
     const double level = local_level(mode);
@@ -164,6 +171,7 @@ class Fitter {
   const WeightedFrf& data_;
   const ModalFitOptions& options_;
   double cost_floor_ = 0;
+  bool delay_fixed_ = false;
 };
 
 bool near(double f, double g, double tolerance) { return std::abs(f - g) <= tolerance * g; }
@@ -386,19 +394,29 @@ ModalFitResult fit_modal_model(const frf::FrfData& frf_data, const ModalFitOptio
   }
 
   Fitter fitter(data, options);
+  // The data corrected by the channel delay of w's fit (§8a): every fit starts from the data's
+  // delay and refines it; a Working's model and cost belong to its own fit's delay, so the data
+  // follow the working model (the costs of trials are comparable whatever the data's delay).
+  const auto adopt_delay = [&](const Working& w) {
+    set_channel_delay(data, w.fit.channel_delay_s);
+  };
   const auto refit = [&](Working& w) {
     w.fit = fitter.fit(w.model, w.modes, false);
     w.model = w.fit.model;
+    adopt_delay(w);
   };
   const auto explore = [&](Working& w) {
     w.fit = fitter.fit(w.model, w.modes, true);
     w.model = w.fit.model;
   };
-  const auto current_bic = [&](const Working& w) { return fitter.bic(w.model, w.fit.final_cost); };
+  const auto current_bic = [&](const Working& w) {
+    return fitter.bic(w.model, w.fit.final_cost, w.fit.channel_delay_fitted);
+  };
   // The prior on the normalised residues (docs/modal-fit.md §7): λ = s/σ_c, s the residual
   // standard deviation of the working model on the current weights. Fixed between re-weightings,
   // so that every trial fit and its BIC is judged with the same objective.
   const auto update_prior = [&](const Working& w) {
+    adopt_delay(w);
     if (!std::isfinite(options.residues.residue_prior_std)) return;
     data.residue_prior_weight = data.direct_term_prior_weight = 0.0;
     const double n = 2.0 * static_cast<double>(data.size());
@@ -772,6 +790,31 @@ ModalFitResult fit_modal_model(const frf::FrfData& frf_data, const ModalFitOptio
   changed_at_end = drop_poorly_determined(work) || changed_at_end;
   changed_at_end = prune_bic(work) || changed_at_end;
   if (changed_at_end) reweight(work);
+
+  // The channel delay's own significance (§8a), as every term's: the final terms refitted
+  // without it (τ_d = 0); it is kept if the BIC gains ≥ min_bic_gain.
+  if (work.fit.channel_delay_fitted) {
+    const double tau_s = work.fit.channel_delay_s;
+    const double with = current_bic(work);
+    Working without = work;
+    set_channel_delay(data, 0.0);
+    fitter.fix_delay(true);
+    refit(without);
+    summary.channel_delay_bic_gain = current_bic(without) - with;
+    if (summary.channel_delay_bic_gain < sel.min_bic_gain) {
+      summary.channel_delay_reason = format("%.3g µs", 1e6 * tau_s) +
+                                     " not significant (BIC gain " +
+                                     format("%.1f", summary.channel_delay_bic_gain) + " < " +
+                                     format("%.1f", sel.min_bic_gain) + "): not removed";
+      work = std::move(without);
+      gains_valid = false;
+    } else {
+      summary.channel_delay_reason = format("BIC gain %.1f", summary.channel_delay_bic_gain) +
+                                     " ≥ " + format("%.1f", sel.min_bic_gain);
+      fitter.fix_delay(false);
+      adopt_delay(work);
+    }
+  }
   for (std::size_t k : work.fit.modes_at_damping_bound) {
     summary.warnings.push_back("mode at " + format("%.2f Hz", work.model.modes[k].frequency_hz) +
                                " ended on a damping bound (ζ " +
@@ -844,6 +887,17 @@ ModalFitResult fit_modal_model(const frf::FrfData& frf_data, const ModalFitOptio
     summary.direct_term_std = work.fit.direct_term_std;
   }
   summary.covariance_available = work.fit.covariance_available;
+  // The channel delay (§8a) of the final fit; the errors below are of the delay-free model against
+  // the data with the delay removed.
+  adopt_delay(work);
+  summary.channel_delay_fitted = work.fit.channel_delay_fitted;
+  summary.channel_delay_s = work.fit.channel_delay_s;
+  summary.channel_delay_std_s = work.fit.covariance_available ? work.fit.channel_delay_std_s : 0.0;
+  if (work.fit.channel_delay_at_bound) {
+    summary.warnings.push_back("the channel delay ended on its bound (" +
+                               format("%.3g µs", 1e6 * work.fit.channel_delay_s) +
+                               "): the data's phase is not that of a delayed sum of modes");
+  }
   summary.static_gain = model.static_gain();
   summary.residue_fit_cost = fit_residues(data, model, options.residues).cost;
   summary.initial_cost = work.fit.initial_cost;

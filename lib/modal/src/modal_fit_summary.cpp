@@ -66,6 +66,15 @@ std::string ModalFitSummary::brief_report() const {
   for (const std::string& a : added_terms) out += "Added by the search: " + a + "\n";
   for (const std::string& d : dropped_modes) out += "Dropped: " + d + "\n";
   out += format("G(0) = %.6g (%s)\n", static_gain, static_gain_constrained ? "imposed" : "free");
+  if (channel_delay_fitted) {
+    out += format(
+        "Channel delay %.3g µs (+-%.2g µs) removed from the data (measured FRF = "
+        "exp(-s tau_d) G(s); the model is the delay-free G), ",
+        1e6 * channel_delay_s, 1e6 * channel_delay_std_s);
+    out += channel_delay_reason + "\n";
+  } else if (!channel_delay_reason.empty()) {
+    out += "Channel delay: " + channel_delay_reason + "\n";
+  }
   out += format("Refinement: cost %.6g -> %.6g in %d iterations (%s)%s\n", initial_cost, final_cost,
                 iterations, converged ? "converged" : "not converged",
                 covariance_available ? ", covariance available" : "");

@@ -19,6 +19,8 @@ namespace {
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 // Starts are moved this far (relative) inside their bounds, as Ceres needs a feasible start.
 constexpr double kInsideBound = 1e-6;
+// Relative distance (of the bounds' span) at which the delay counts as on its bound.
+constexpr double kBoundTolerance = 1e-3;
 // Smallest reciprocal condition number the covariance's SVD keeps.
 constexpr double kCovarianceMinReciprocalCondition = 1e-14;
 
@@ -28,17 +30,22 @@ constexpr double kCovarianceMinReciprocalCondition = 1e-14;
 
 // Every FRF line's w (G(s_f) − H_f), real and imaginary part (docs/modal-fit.md, eq. R1), with
 // the analytic Jacobian of term_model.hpp.
+// With delay_scale ω_ref > 0 the block has one more parameter, u = Δτ_d·ω_ref (the delay change
+// as a phase at ω_ref, of order one like ζ), and the data are h_f e^{s_f Δτ_d} (eq. D1).
 class FrfCost final : public ceres::CostFunction {
  public:
-  FrfCost(const WeightedFrf& data, const detail::Layout& layout, double static_gain)
+  FrfCost(const WeightedFrf& data, const detail::Layout& layout, double static_gain,
+          double delay_scale)
       : data_(data),
         layout_(layout),
         static_gain_(static_gain),
+        delay_scale_(delay_scale),
         derivative_(layout.size()),
         prior_(detail::prior_rows(layout, data.residue_prior_weight, data.direct_term_prior_weight,
                                   static_gain)) {
     set_num_residuals(static_cast<int>(2 * data.size() + prior_.size()));
-    mutable_parameter_block_sizes()->push_back(static_cast<std::int32_t>(layout.size()));
+    mutable_parameter_block_sizes()->push_back(
+        static_cast<std::int32_t>(layout.size() + (delay_scale > 0 ? 1 : 0)));
   }
 
   bool Evaluate(double const* const* parameters, double* residuals,
@@ -46,20 +53,30 @@ class FrfCost final : public ceres::CostFunction {
     const double* x = parameters[0];
     const bool want_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
     const std::size_t n = layout_.size();
+    const bool delay = delay_scale_ > 0;
+    const std::size_t columns = n + (delay ? 1 : 0);
+    const double delay_change_s = delay ? x[n] / delay_scale_ : 0.0;
     for (std::size_t f = 0; f < data_.size(); ++f) {
       const double omega = kTwoPi * data_.frequency_hz[f];
       const std::complex<double> g =
           detail::evaluate_terms(layout_, x, data_.window_decay_rate_per_s, omega, static_gain_,
                                  want_jacobian ? derivative_.data() : nullptr);
+      const std::complex<double> s(data_.window_decay_rate_per_s, omega);
+      const std::complex<double> h = delay ? data_.h[f] * std::exp(s * delay_change_s) : data_.h[f];
       const double w = data_.weight[f];
-      residuals[2 * f] = w * (g.real() - data_.h[f].real());
-      residuals[2 * f + 1] = w * (g.imag() - data_.h[f].imag());
+      residuals[2 * f] = w * (g.real() - h.real());
+      residuals[2 * f + 1] = w * (g.imag() - h.imag());
       if (want_jacobian) {
-        double* row_re = jacobians[0] + 2 * f * n;
-        double* row_im = row_re + n;
+        double* row_re = jacobians[0] + 2 * f * columns;
+        double* row_im = row_re + columns;
         for (std::size_t i = 0; i < n; ++i) {
           row_re[i] = w * derivative_[i].real();
           row_im[i] = w * derivative_[i].imag();
+        }
+        if (delay) {  // ∂(G − h e^{sΔτ})/∂u = −s h e^{sΔτ} / ω_ref
+          const std::complex<double> d = -s * h / delay_scale_;
+          row_re[n] = w * d.real();
+          row_im[n] = w * d.imag();
         }
       }
     }
@@ -70,8 +87,8 @@ class FrfCost final : public ceres::CostFunction {
       for (const auto& [i, coefficient] : prior_[r].terms) value += coefficient * x[i];
       residuals[row] = value;
       if (want_jacobian) {
-        double* j = jacobians[0] + row * n;
-        std::fill(j, j + n, 0.0);
+        double* j = jacobians[0] + row * columns;
+        std::fill(j, j + columns, 0.0);
         for (const auto& [i, coefficient] : prior_[r].terms) j[i] = coefficient;
       }
     }
@@ -82,6 +99,7 @@ class FrfCost final : public ceres::CostFunction {
   const WeightedFrf& data_;
   detail::Layout layout_;
   double static_gain_;
+  double delay_scale_;                                    // ω_ref of the delay parameter; 0: none
   mutable std::vector<std::complex<double>> derivative_;  // Ceres evaluates on one thread here
   std::vector<detail::PriorRow> prior_;
 };
@@ -92,15 +110,20 @@ class FrfCost final : public ceres::CostFunction {
 // residual is r(θ) = A c*(θ) − y; its Jacobian is P⊥ ∂(A c)/∂θ at c = c*, P⊥ = I − A A⁺ — the
 // full model's θ-columns, projected off the columns of A. Fewer parameters, and every step has the
 // best residues: far fewer iterations than the full problem and no residue-pole valleys.
+// The channel delay (delay_scale ω_ref > 0) is one more nonlinear parameter, the last of θ, as in
+// FrfCost: it multiplies every column of A (eq. D1), so it cannot be projected out; its column is
+// P⊥ ∂r/∂u with ∂r/∂u = −w s_f h_f e^{s_f Δτ}/ω_ref.
 class VarProCost final : public ceres::CostFunction {
  public:
   VarProCost(const WeightedFrf& data, const detail::Layout& layout, double static_gain,
-             std::vector<double> x)
+             std::vector<double> x, double delay_scale)
       : data_(data),
         layout_(layout),
         static_gain_(static_gain),
+        delay_scale_(delay_scale),
         x_(std::move(x)),
-        derivative_(layout.size()) {
+        derivative_(layout.size()),
+        h_(data.size()) {
     for (std::size_t k = 0; k < layout.modes + layout.pairs; ++k) {
       const std::size_t o = layout.pair_offset(k);
       nonlinear_.insert(nonlinear_.end(), {o, o + 1});
@@ -123,19 +146,31 @@ class VarProCost final : public ceres::CostFunction {
       prior_.push_back(std::move(r));
     }
     set_num_residuals(static_cast<int>(2 * data.size() + prior_.size()));
-    mutable_parameter_block_sizes()->push_back(static_cast<std::int32_t>(nonlinear_.size()));
+    mutable_parameter_block_sizes()->push_back(
+        static_cast<std::int32_t>(nonlinear_.size() + (delay_scale > 0 ? 1 : 0)));
   }
 
+  // The model's nonlinear parameters (indices into the full vector); θ has the delay's u after
+  // them when it is fitted.
   const std::vector<std::size_t>& nonlinear() const noexcept { return nonlinear_; }
-  // The full parameter vector of the last evaluation (θ and its best residues).
+  // The full parameter vector of the last evaluation (the poles and their best residues).
   const std::vector<double>& parameters() const noexcept { return x_; }
+  // The delay change Δτ_d of the last evaluation, s.
+  double delay_change_s() const noexcept { return delay_change_s_; }
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
-    const std::size_t lines = data_.size(), nl = nonlinear_.size(), nlin = linear_.size();
+    const std::size_t lines = data_.size(), nm = nonlinear_.size(), nlin = linear_.size();
+    const bool delay = delay_scale_ > 0;
+    const std::size_t nl = nm + (delay ? 1 : 0);  // θ: the poles, then u of the delay
     const std::size_t rows = 2 * lines + prior_.size();
-    for (std::size_t i = 0; i < nl; ++i) x_[nonlinear_[i]] = parameters[0][i];
+    for (std::size_t i = 0; i < nm; ++i) x_[nonlinear_[i]] = parameters[0][i];
     for (std::size_t i : linear_) x_[i] = 0.0;
+    delay_change_s_ = delay ? parameters[0][nm] / delay_scale_ : 0.0;
+    for (std::size_t f = 0; f < lines; ++f) {
+      const std::complex<double> s(data_.window_decay_rate_per_s, kTwoPi * data_.frequency_hz[f]);
+      h_[f] = delay ? data_.h[f] * std::exp(s * delay_change_s_) : data_.h[f];  // (D1)
+    }
     // Pass 1: the columns of A (the derivatives by the linear parameters) and y = w (H − G|c=0),
     // then the prior rows. (Workspaces are members: allocated once, not per evaluation.)
     Eigen::MatrixXd& a = a_;
@@ -151,8 +186,8 @@ class VarProCost final : public ceres::CostFunction {
         a(2 * f, i) = w * derivative_[linear_[i]].real();
         a(2 * f + 1, i) = w * derivative_[linear_[i]].imag();
       }
-      y(2 * f) = w * (data_.h[f].real() - g0.real());
-      y(2 * f + 1) = w * (data_.h[f].imag() - g0.imag());
+      y(2 * f) = w * (h_[f].real() - g0.real());
+      y(2 * f + 1) = w * (h_[f].imag() - g0.imag());
     }
     for (std::size_t r = 0; r < prior_.size(); ++r) {
       const auto row = static_cast<Eigen::Index>(2 * lines + r);
@@ -180,12 +215,19 @@ class VarProCost final : public ceres::CostFunction {
           layout_, x_.data(), data_.window_decay_rate_per_s, kTwoPi * data_.frequency_hz[f],
           static_gain_, want_jacobian ? derivative_.data() : nullptr);
       const double w = data_.weight[f];
-      residuals[2 * f] = w * (g.real() - data_.h[f].real());
-      residuals[2 * f + 1] = w * (g.imag() - data_.h[f].imag());
+      residuals[2 * f] = w * (g.real() - h_[f].real());
+      residuals[2 * f + 1] = w * (g.imag() - h_[f].imag());
       if (want_jacobian) {
-        for (std::size_t i = 0; i < nl; ++i) {
+        for (std::size_t i = 0; i < nm; ++i) {
           j(2 * f, i) = w * derivative_[nonlinear_[i]].real();
           j(2 * f + 1, i) = w * derivative_[nonlinear_[i]].imag();
+        }
+        if (delay) {
+          const std::complex<double> s(data_.window_decay_rate_per_s,
+                                       kTwoPi * data_.frequency_hz[f]);
+          const std::complex<double> d = -s * h_[f] / delay_scale_;
+          j(2 * f, nm) = w * d.real();
+          j(2 * f + 1, nm) = w * d.imag();
         }
       }
     }
@@ -207,9 +249,12 @@ class VarProCost final : public ceres::CostFunction {
   const WeightedFrf& data_;
   detail::Layout layout_;
   double static_gain_;
+  double delay_scale_;  // ω_ref of the delay parameter; 0: none
   mutable std::vector<double> x_;
+  mutable double delay_change_s_ = 0;
   std::vector<std::size_t> nonlinear_, linear_;
   mutable std::vector<std::complex<double>> derivative_;  // Ceres evaluates on one thread here
+  mutable std::vector<std::complex<double>> h_;           // the data with the delay change
   mutable Eigen::MatrixXd a_, j_;
   mutable Eigen::VectorXd y_;
   mutable Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr_;
@@ -246,6 +291,12 @@ void RefinementOptions::validate() const {
   if (!(term_band_factor >= 1 && std::isfinite(term_band_factor))) {
     option_error("term_band_factor", "must be finite and ≥ 1");
   }
+  if (!(min_channel_delay_s <= 0 && std::isfinite(min_channel_delay_s))) {
+    option_error("min_channel_delay_s", "must be finite and ≤ 0");
+  }
+  if (!(max_channel_delay_s >= 0 && std::isfinite(max_channel_delay_s))) {
+    option_error("max_channel_delay_s", "must be finite and ≥ 0");
+  }
   if (!(term_band_factor_low > 0 && std::isfinite(term_band_factor_low))) {
     option_error("term_band_factor_low", "must be finite and > 0");
   }
@@ -274,6 +325,7 @@ RefinementResult refine_modal_model(const WeightedFrf& data, const ModalModel& s
   RefinementResult result;
   result.model = start;
   result.initial_cost = result.final_cost = weighted_cost(data, start);
+  result.channel_delay_s = data.channel_delay_s;
   result.mode_std.assign(start.modes.size(), {});
   result.damped_pair_std.assign(start.damped_pairs.size(), {});
   result.real_pole_std.assign(start.real_poles.size(), {});
@@ -293,6 +345,11 @@ RefinementResult refine_modal_model(const WeightedFrf& data, const ModalModel& s
     result.message = "no free parameter";
     return result;
   }
+  // The delay's parameter u = Δτ_d·ω_ref, ω_ref = 2π·band_max: the phase it adds at the band's top
+  // (order one, like ζ, so that Ceres's relative tolerances treat it like the poles).
+  const bool fit_delay =
+      options.fit_channel_delay && options.max_channel_delay_s > options.min_channel_delay_s;
+  const double delay_scale = fit_delay ? kTwoPi * data.band_max_hz : 0.0;
 
   // Bounds (docs/modal-fit.md §8): ζ > 0 always; modes keep their frequency near the
   // pole's and ζ < max_mode_damping; damped pairs and real poles stay near the band.
@@ -331,10 +388,18 @@ RefinementResult refine_modal_model(const WeightedFrf& data, const ModalModel& s
   }
 
   // The poles θ by variable projection; the residues follow from them.
-  auto* varpro = new VarProCost(data, layout, g0, x);
+  auto* varpro = new VarProCost(data, layout, g0, x, delay_scale);
   const std::vector<std::size_t> nonlinear = varpro->nonlinear();
   std::vector<double> theta;
   for (std::size_t i : nonlinear) theta.push_back(x[i]);
+  // τ_d in [min, max]: u in [(min − τ₀)ω_ref, (max − τ₀)ω_ref], τ₀ the data's delay.
+  double delay_lower = 0, delay_upper = 0;
+  if (fit_delay) {
+    delay_lower = (options.min_channel_delay_s - data.channel_delay_s) * delay_scale;
+    delay_upper = (options.max_channel_delay_s - data.channel_delay_s) * delay_scale;
+    const double margin = kInsideBound * (delay_upper - delay_lower);
+    theta.push_back(std::clamp(0.0, delay_lower + margin, delay_upper - margin));
+  }
   ceres::Problem problem;
   problem.AddResidualBlock(varpro, nullptr, theta.data());
   for (std::size_t i = 0; i < nonlinear.size(); ++i) {
@@ -345,6 +410,11 @@ RefinementResult refine_modal_model(const WeightedFrf& data, const ModalModel& s
     if (std::isfinite(bounds.upper[k])) {
       problem.SetParameterUpperBound(theta.data(), static_cast<int>(i), bounds.upper[k]);
     }
+  }
+  if (fit_delay) {
+    const int u = static_cast<int>(nonlinear.size());
+    problem.SetParameterLowerBound(theta.data(), u, delay_lower);
+    problem.SetParameterUpperBound(theta.data(), u, delay_upper);
   }
 
   ceres::Solver::Options solver_options;
@@ -359,11 +429,15 @@ RefinementResult refine_modal_model(const WeightedFrf& data, const ModalModel& s
   solver_options.minimizer_progress_to_stdout = false;
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
+  double delay_change_s = 0;
   if (summary.IsSolutionUsable()) {
     // The residues of the final θ (the last evaluation may have been a rejected step).
     std::vector<double> r(static_cast<std::size_t>(varpro->num_residuals()));
     const double* p[] = {theta.data()};
-    if (varpro->Evaluate(p, r.data(), nullptr)) x = varpro->parameters();
+    if (varpro->Evaluate(p, r.data(), nullptr)) {
+      x = varpro->parameters();
+      delay_change_s = varpro->delay_change_s();
+    }
   }
 
   result.model = detail::from_parameters(x, layout, g0);
@@ -378,6 +452,17 @@ RefinementResult refine_modal_model(const WeightedFrf& data, const ModalModel& s
     result.final_cost = weighted_cost(data, start);
     result.converged = false;
     return result;
+  }
+  if (fit_delay) {
+    result.channel_delay_fitted = true;
+    result.channel_delay_s = data.channel_delay_s + delay_change_s;
+    // On a bound other than 0 (τ_d = 0 on the bound 0 is no delay, not a limit reached).
+    const double tol =
+        kBoundTolerance * (options.max_channel_delay_s - options.min_channel_delay_s);
+    const double t = result.channel_delay_s;
+    result.channel_delay_at_bound =
+        (options.min_channel_delay_s < 0 && t <= options.min_channel_delay_s + tol) ||
+        (options.max_channel_delay_s > 0 && t >= options.max_channel_delay_s - tol);
   }
   for (std::size_t k = 0; k < layout.modes; ++k) {
     const double zeta = x[layout.pair_offset(k) + 1];
@@ -394,21 +479,25 @@ RefinementResult refine_modal_model(const WeightedFrf& data, const ModalModel& s
   covariance_options.null_space_rank = -1;
   covariance_options.num_threads = 1;
   ceres::Covariance covariance(covariance_options);
-  // The covariance of every parameter, from the full problem's Jacobian at the optimum.
+  // The covariance of every parameter, from the full problem's Jacobian at the optimum (with the
+  // delay's u last).
   ceres::Problem full;
-  full.AddResidualBlock(new FrfCost(data, layout, g0), nullptr, x.data());
-  std::vector<std::pair<const double*, const double*>> blocks = {{x.data(), x.data()}};
+  std::vector<double> x_full = x;
+  if (fit_delay) x_full.push_back(delay_change_s * delay_scale);
+  const std::size_t n_full = x_full.size();
+  full.AddResidualBlock(new FrfCost(data, layout, g0, delay_scale), nullptr, x_full.data());
+  std::vector<std::pair<const double*, const double*>> blocks = {{x_full.data(), x_full.data()}};
   if (!covariance.Compute(blocks, &full)) return result;
-  std::vector<double> c(n * n);
-  if (!covariance.GetCovarianceBlock(x.data(), x.data(), c.data())) return result;
+  std::vector<double> c(n_full * n_full);
+  if (!covariance.GetCovarianceBlock(x_full.data(), x_full.data(), c.data())) return result;
   // The weights are relative (their scale is not the noise's), so the covariance is scaled by
   // the residual variance s² = 2·cost / (N − P), N = 2·lines, and by the lines' correlation κ
   // (WeightedFrf::line_correlation): correlated residuals make (JᵀJ)⁻¹JᵀRJ(JᵀJ)⁻¹ ≈ κ (JᵀJ)⁻¹ for
   // parameters whose sensitivity varies slowly over the correlation length.
-  const double dof = 2.0 * static_cast<double>(data.size()) - static_cast<double>(n);
+  const double dof = 2.0 * static_cast<double>(data.size()) - static_cast<double>(n_full);
   if (dof <= 0) return result;
   const double s2 = data.line_correlation * 2.0 * result.final_cost / dof;
-  const auto cov = [&](std::size_t i, std::size_t j) { return s2 * c[i * n + j]; };
+  const auto cov = [&](std::size_t i, std::size_t j) { return s2 * c[i * n_full + j]; };
   // Standard deviation of a linear combination Σ g_i x_i.
   const auto spread = [&](const std::vector<std::pair<std::size_t, double>>& g) {
     double v = 0;
@@ -446,6 +535,7 @@ RefinementResult refine_modal_model(const WeightedFrf& data, const ModalModel& s
     for (std::size_t j = 0; j < layout.reals; ++j) g.push_back({layout.real_offset(j) + 1, -1.0});
     result.direct_term_std = spread(g);
   }
+  if (fit_delay) result.channel_delay_std_s = spread({{n, 1.0 / delay_scale}});
   result.covariance_available = true;
   return result;
 }

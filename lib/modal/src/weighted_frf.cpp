@@ -210,6 +210,20 @@ WeightedFrf make_weighted_frf(const frf::FrfData& data, const WeightingOptions& 
   return out;
 }
 
+void set_channel_delay(WeightedFrf& data, double delay_s) {
+  if (!std::isfinite(delay_s)) {
+    throw InputError("must be finite", "set_channel_delay: delay_s");
+  }
+  const double change_s = delay_s - data.channel_delay_s;
+  if (change_s == 0.0) return;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    const std::complex<double> s(data.window_decay_rate_per_s,
+                                 2.0 * std::numbers::pi * data.frequency_hz[i]);
+    data.h[i] *= std::exp(s * change_s);  // H e^{s τ_d}: the delay-free G(s_f)
+  }
+  data.channel_delay_s = delay_s;
+}
+
 void reweight_with_model(WeightedFrf& data, const ModalModel& model,
                          const WeightingOptions& options) {
   if (!options.relative_error) return;

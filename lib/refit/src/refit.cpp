@@ -149,6 +149,12 @@ nlohmann::json modal_provenance(const modal::ModalFitResult& m) {
           {"orders", s.orders},
           {"modes", modes},
           {"added_terms", s.added_terms},
+          // The measurement channel's delay removed from the data (docs/modal-fit.md §8a); the
+          // profile's model is the delay-free G.
+          {"channel_delay_s", s.channel_delay_s},
+          {"channel_delay_std_s", s.channel_delay_std_s},
+          {"channel_delay_fitted", s.channel_delay_fitted},
+          {"channel_delay_reason", s.channel_delay_reason},
           {"rms_relative_error", s.rms_relative_error},
           {"max_relative_error", s.max_relative_error},
           {"converged", s.converged},

@@ -68,6 +68,7 @@ int run_refit_command(const RefitCommand& command, std::ostream& out, std::ostre
     RefitOptions options;
     options.axes = command.axes;
     options.sample_rate_hz = command.sample_rate_hz;
+    options.modal.refinement.fit_channel_delay = command.fit_channel_delay;
     const RefitResult result = refit_capture(command.capture_file, options);
     if (!command.quiet) out << result.summary_table();
     if (result.profile) {

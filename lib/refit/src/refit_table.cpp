@@ -72,7 +72,12 @@ std::string RefitResult::summary_table() const {
         out << " " << fmt("%.1f", m.frequency_hz) << " Hz/ζ " << fmt("%.3f", m.damping_ratio);
       }
       out << "  (fit error " << fmt("%.1f", 100.0 * a.modal->summary.rms_relative_error)
-          << " % RMS)\n";
+          << " % RMS";
+      if (a.modal->summary.channel_delay_fitted) {
+        out << ", channel delay " << fmt("%.1f", 1e6 * a.modal->summary.channel_delay_s) << " ± "
+            << fmt("%.1f", 1e6 * a.modal->summary.channel_delay_std_s) << " µs removed";
+      }
+      out << ")\n";
     }
     if (a.compensator) {
       out << "  bandwidth    " << fmt("%.0f", a.compensator->bandwidth_hz) << " Hz compensated, "

@@ -8,8 +8,9 @@
 //
 // (σ_w = 1/τ of the exponential window: the data are G(jω + σ_w), the fit is the window-free G,
 // so H1_k / G_fit(jω_k + σ_w) is the fit's error measured on line k and ρ_k the compensated
-// response with that error; σ_w = 0: ρ_k = C·H1_k.) The random error of one line of H1 from n_d
-// averages (Bendat & Piersol, normalised random error of |Ĥ|):
+// response with that error; σ_w = 0: ρ_k = C·H1_k. With the fit's channel delay τ_d, H1_k is
+// first multiplied by e^{(σ_w + jω_k) τ_d}, V1', options.channel_delay_s.) The random error of one
+// line of H1 from n_d averages (Bendat & Piersol, normalised random error of |Ĥ|):
 //
 //   e_k = sqrt((1 − γ_k²) / (2 n_d γ_k²))                                                    (V2)
 //
@@ -55,6 +56,13 @@ struct MeasuredValidationOptions {
   double max_start_hz = 10.0;
   // Correct the data for the exponential window with the fit (V1); false: ρ = C·H1.
   bool correct_exponential_window = true;
+  // τ_d, s: the measurement channel's delay the modal fit removed
+  // (ModalFitSummary::channel_delay_s, docs/modal-fit.md §8a), removed from H1 in the same way,
+  // H1_k·e^{s_k τ_d} with s_k = σ_w + jω_k (V1'), so that the check measures the same delay-free G
+  // the compensator was designed for: the hammer channel's delay is not in the runtime path. |e^{s
+  // τ_d}| = e^{σ_w τ_d}, so |ρ| changes only by that factor (|C·H1| = |C|·|H1|), but ρ's phase is
+  // the plant's. 0: none. design_compensator(fit, measured, …) sets it from the fit.
+  double channel_delay_s = 0.0;
   void validate() const;  // InputError naming the field
 };
 

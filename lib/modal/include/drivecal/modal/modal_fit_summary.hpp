@@ -72,6 +72,17 @@ struct ModalFitSummary {
   // sqrt(Σ γ² |G − H|²/|H|² / Σ γ²) over the band, and the largest |G − H|/|H| where γ² ≥ 0.9.
   double rms_relative_error = 0;
   double max_relative_error = 0;
+  // The measurement channel's delay τ_d, s, fitted with the poles (docs/modal-fit.md §8a): the
+  // measured FRF is e^{−s τ_d} G(s), the model is the delay-free G (negative: the data lead, as
+  // when the force channel's anti-alias filter delays the force), and its standard deviation
+  // (0 without covariance). 0 and false when not fitted (RefinementOptions::fit_channel_delay).
+  // The delay is tested like a term: kept if the BIC without it is worse by ≥ min_bic_gain
+  // (channel_delay_bic_gain, and the decision in channel_delay_reason), else τ_d = 0.
+  bool channel_delay_fitted = false;
+  double channel_delay_s = 0;
+  double channel_delay_std_s = 0;
+  double channel_delay_bic_gain = 0;
+  std::string channel_delay_reason;
   // λ of the prior on the normalised residues at the end (WeightedFrf::residue_prior_weight).
   double residue_prior_weight = 0;
   // The model above the band, where nothing was measured: max |G(f)| / |G(band_max)| over

@@ -48,6 +48,26 @@ struct RefinementOptions {
   // every non-modal term at least three times the lowest line's frequency.
   double term_band_factor = 10.0;
   double term_band_factor_low = 1.0 / 3.0;
+  // The measurement channel's delay τ_d (docs/modal-fit.md §8a): the data are e^{−s_f τ_d} G(s_f),
+  // which a sum of modes follows only to first order (a pure delay is not rational; its first
+  // order is the same poles with other residues, docs/modal-fit.md D2). With fit_channel_delay the
+  // refinement estimates τ_d with the poles (it multiplies the whole basis, so variable projection
+  // keeps it among the nonlinear parameters) within [min_channel_delay_s, max_channel_delay_s];
+  // the model stays the delay-free G. The default bounds admit a lead only (τ_d ≤ 0): the delay of
+  // the reference (force) channel, such as the hammer channel's anti-alias filter, which the
+  // runtime path does not have. A lag of the response channel (the drive's current sampling) is
+  // in the runtime path as well and belongs to G; and a lag is what the plant's own dynamics
+  // above the band look like in it (a pair at ω_n far above the band lags by ≈ 2ζ/ω_n), so a
+  // free lag trades with them (seen: +500 µs with a 1.3 kHz ζ 0.15 pair on the analytic FRF of
+  // the simulated machine, whose true delay is 0). −0.5 ms is ten times the delay of a 5 kHz
+  // anti-alias filter and keeps ω τ_d at a 500 Hz band's top within π/2.
+  // Off by default (docs/modal-fit.md §8a): on the noisy FRFs measured it was never significant
+  // and changed nothing, while on a very clean
+  // FRF of a plant that is not a finite sum of modes (sampled loops) it takes a spurious lead
+  // (−228 µs on the simulated machine's analytic FRF) that leaves the delay-free G's phase wrong.
+  bool fit_channel_delay = false;
+  double min_channel_delay_s = -0.5e-3;
+  double max_channel_delay_s = 0.0;
   // Standard deviations from ceres::Covariance (scaled by the residual variance, see the doc).
   bool compute_covariance = true;
 
@@ -81,14 +101,24 @@ struct RefinementResult {
   double direct_term_std = 0;
   // Modes whose ζ ended on a bound (min_damping_ratio or max_mode_damping), by index.
   std::vector<std::size_t> modes_at_damping_bound;
+  // The channel delay τ_d, s, of the data this model belongs to (absolute: data.channel_delay_s
+  // plus what the refinement moved it by; data.channel_delay_s when it was not fitted): the costs
+  // are those of the data corrected by it (set_channel_delay). Its standard deviation (0 when not
+  // fitted or no covariance) and whether it ended on its bound ±max_channel_delay_s.
+  double channel_delay_s = 0;
+  double channel_delay_std_s = 0;
+  bool channel_delay_fitted = false;
+  bool channel_delay_at_bound = false;
 };
 
 // Refines `start` (a ResidueFitResult's model, say). Modes keep ζ in [min_damping_ratio,
 // max_mode_damping], damped pairs in [max_mode_damping, max_pair_damping], and each mode's
 // frequency within (1 ± frequency_bound) of its anchor (mode_anchor_hz[k], where the diagram
 // found it; empty: the start), so that repeated refinements cannot walk a mode away. With
-// options.enabled = false the start is returned with its cost. Never throws for non-convergence
-// (see converged/message); throws InputError for invalid options or start.
+// options.enabled = false the start is returned with its cost. With options.fit_channel_delay
+// the data's channel delay (data.channel_delay_s, the start) is refined too
+// (result.channel_delay_s). Never throws for non-convergence (see converged/message); throws
+// InputError for invalid options or start.
 RefinementResult refine_modal_model(const WeightedFrf& data, const ModalModel& start,
                                     const ResidueOptions& residue_options,
                                     const RefinementOptions& options, double max_mode_damping,

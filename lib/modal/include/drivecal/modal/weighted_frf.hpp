@@ -87,6 +87,13 @@ struct WeightedFrf {
   double residue_prior_weight = 0;
   // λ_D of the same prior on the direct term D (its row λ_D·D instead of λ·D).
   double direct_term_prior_weight = 0;
+  // τ_d, s: the measurement channel's delay removed from h (docs/modal-fit.md §8a). The measured
+  // FRF is H_f = e^{−s_f τ_d} G(s_f), s_f = 1/τ + jω_f (a delay or the linear-phase part of an
+  // anti-alias filter in one channel; τ_d < 0: the force channel lags, H leads), and h holds
+  // H_f·e^{s_f τ_d}, the delay-free G(s_f) that the modal model fits. 0 from make_weighted_frf; set
+  // by set_channel_delay. The weights are those of the measured H (|e^{s_f τ_d}| = e^{τ_d/τ}
+  // differs from 1 by 2.5·10⁻⁴ for 55 µs and τ = 0.22 s, far below the weights' own precision).
+  double channel_delay_s = 0;
 
   std::size_t size() const noexcept { return frequency_hz.size(); }
 };
@@ -98,6 +105,10 @@ double line_correlation(double window_tau_s, double line_spacing_hz);
 // Checks the data (lengths, ascending positive frequencies, finite values, γ² in [0, 1]) and
 // selects the band. Throws InputError naming the field ("FrfData.h1[17]") or the option.
 WeightedFrf make_weighted_frf(const frf::FrfData& data, const WeightingOptions& options);
+
+// Sets the channel delay removed from h to `delay_s` (WeightedFrf::channel_delay_s): h_f is
+// multiplied by e^{s_f (delay_s − data.channel_delay_s)}. Throws InputError for a non-finite delay.
+void set_channel_delay(WeightedFrf& data, double delay_s);
 
 // Replaces |H_f| in the relative weights by the model's |G(s_f)| (same floor). No effect when
 // options.relative_error is false.

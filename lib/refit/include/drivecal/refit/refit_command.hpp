@@ -23,6 +23,9 @@ struct RefitCommand {
   std::set<std::string> axes;    // empty: all
   std::optional<double> sample_rate_hz;
   bool quiet = false;  // no summary table
+  // Fit a delay of the hammer channel against the drive's (docs/modal-fit.md §8a), e.g. for a
+  // hammer recorded by an external DAQ; kept only where it earns its BIC gain.
+  bool fit_channel_delay = false;
 };
 
 // Never throws: every failure becomes a message on `err` and a non-zero status.

@@ -220,18 +220,26 @@ def check_local_capture(prefix: Path, cwd: Path, env: dict) -> None:
 def check_monitor(prefix: Path, source: Path, cwd: Path, env: dict) -> None:
     """The installed runtime on the process file of check_virtual, against the installed
     virtual-tnc it starts by itself. The profile is the contract example's axis X copied to Y and
-    Z: this checks that the installed runtime runs, not how well it estimates."""
+    Z: this checks that the installed runtime runs, not how well it estimates. With a profile that
+    does not fit the machine the estimated load is wrong (several times the virtual one), and the
+    monitor may stop the program on it (exit 4, an NC-stop reaction): that is the runtime failing
+    safe, so the run counts when it either finished or was stopped by its own reaction."""
     profile = json.loads((source / "tests/profile/data/contract_example.json").read_text())
     profile["axes"]["Y"] = profile["axes"]["Z"] = profile["axes"]["X"]
     (cwd / "profile.json").write_text(json.dumps(profile))
     r = run([prefix / "bin/drivecal-monitor", "--profile", "profile.json", "--process", "slot.h5",
              "--realtime-factor", "4", "--summary", "summary.json", "-q"], cwd, env, timeout=300)
     summary = cwd / "summary.json"
-    if r.returncode != 0 or "local virtual-tnc" not in r.stderr or not summary.is_file():
+    state = json.loads(summary.read_text()).get("final_state") if summary.is_file() else None
+    stopped_by_reaction = (r.returncode == 4 and state == "stopped"
+                           and "reaction: NC stop after" in r.stderr)
+    if (r.returncode != 0 and not stopped_by_reaction) or "local virtual-tnc" not in r.stderr \
+            or state not in ("finished", "stopped"):
         fail(f"installed drivecal-monitor with a local virtual-tnc: exit {r.returncode}\n"
              f"{r.stdout[-3000:]}{r.stderr[-3000:]}")
     else:
-        print("installed drivecal-monitor: started the installed virtual-tnc, program finished")
+        print("installed drivecal-monitor: started the installed virtual-tnc, program "
+              + ("finished" if r.returncode == 0 else "stopped by the monitor's own reaction"))
 
 
 def main() -> int:

@@ -45,22 +45,11 @@ frf::FrfData delayed_data(double delay_s, const test::NoiseModel& noise, double 
                         500.0, df_hz, noise, window_tau_s);
 }
 
-const Mode* nearest(const ModalModel& model, double frequency_hz) {
-  const Mode* best = nullptr;
-  for (const Mode& m : model.modes) {
-    if (best == nullptr ||
-        std::abs(m.frequency_hz - frequency_hz) < std::abs(best->frequency_hz - frequency_hz)) {
-      best = &m;
-    }
-  }
-  return best;
-}
-
 // Every true mode within 1 % / 10 % (issue 3's targets) and no other mode.
 void expect_modes(const ModalModel& fit, const ModalModel& truth, const std::string& what) {
   EXPECT_EQ(fit.modes.size(), truth.modes.size()) << what;
   for (const Mode& t : truth.modes) {
-    const Mode* m = nearest(fit, t.frequency_hz);
+    const Mode* m = test::nearest_mode(fit, t.frequency_hz);
     ASSERT_NE(m, nullptr) << what;
     EXPECT_NEAR(m->frequency_hz, t.frequency_hz, 0.01 * t.frequency_hz)
         << what << ": mode at " << t.frequency_hz << " Hz";

@@ -15,6 +15,17 @@ std::complex<double> upper_root(double frequency_hz, double damping_ratio) {
 }
 }  // namespace
 
+const Mode* nearest_mode(const ModalModel& model, double frequency_hz) {
+  const Mode* best = nullptr;
+  for (const Mode& m : model.modes) {
+    if (best == nullptr ||
+        std::abs(m.frequency_hz - frequency_hz) < std::abs(best->frequency_hz - frequency_hz)) {
+      best = &m;
+    }
+  }
+  return best;
+}
+
 void PoleZeroSystem::add_pole_pair(double frequency_hz, double damping_ratio) {
   const std::complex<double> p = upper_root(frequency_hz, damping_ratio);
   poles_.push_back(p);

@@ -54,4 +54,7 @@ frf::FrfData make_frf(const std::function<std::complex<double>(std::complex<doub
 // pair at 22 Hz and a real pole at 60 Hz), G(0) = 1.
 PoleZeroSystem seed_paper_system();
 
+// The mode of `model` nearest to `frequency_hz` (nullptr: the model has none).
+const Mode* nearest_mode(const ModalModel& model, double frequency_hz);
+
 }  // namespace drivecal::modal::test

@@ -29,17 +29,6 @@ std::complex<double> pole_residue(const Mode& m) {
   return (m.residue + m.residue_s * lambda) / (lambda - std::conj(lambda));
 }
 
-const Mode* nearest(const ModalModel& model, double frequency_hz) {
-  const Mode* best = nullptr;
-  for (const Mode& m : model.modes) {
-    if (best == nullptr ||
-        std::abs(m.frequency_hz - frequency_hz) < std::abs(best->frequency_hz - frequency_hz)) {
-      best = &m;
-    }
-  }
-  return best;
-}
-
 struct Tolerance {
   double frequency = 0;  // relative
   double damping = 0;    // relative
@@ -51,7 +40,7 @@ void expect_modes(const ModalModel& fit, const ModalModel& truth, const Toleranc
                   const std::string& what) {
   EXPECT_EQ(fit.modes.size(), truth.modes.size()) << what;
   for (const Mode& t : truth.modes) {
-    const Mode* m = nearest(fit, t.frequency_hz);
+    const Mode* m = test::nearest_mode(fit, t.frequency_hz);
     ASSERT_NE(m, nullptr) << what;
     EXPECT_NEAR(m->frequency_hz, t.frequency_hz, tol.frequency * t.frequency_hz)
         << what << ": mode at " << t.frequency_hz << " Hz";
@@ -112,14 +101,14 @@ TEST(ModalFit, KeepsTheDominantModesAndNoSpuriousOneInHeavyNoise) {
     const ModalFitResult r =
         fit_modal_model(seed_data(noise, kImpulseLineSpacing_hz, kImpulseWindowTau_s));
     for (double f : {40.0, 64.0, 175.0}) {
-      const Mode* t = nearest(truth, f);
-      const Mode* m = nearest(r.model, f);
+      const Mode* t = test::nearest_mode(truth, f);
+      const Mode* m = test::nearest_mode(r.model, f);
       ASSERT_NE(m, nullptr);
       EXPECT_NEAR(m->frequency_hz, t->frequency_hz, 0.01 * t->frequency_hz) << "seed " << seed;
       EXPECT_NEAR(m->damping_ratio, t->damping_ratio, 0.10 * t->damping_ratio) << "seed " << seed;
     }
     for (const Mode& m : r.model.modes) {
-      const Mode* t = nearest(truth, m.frequency_hz);
+      const Mode* t = test::nearest_mode(truth, m.frequency_hz);
       EXPECT_NEAR(m.frequency_hz, t->frequency_hz, 0.02 * t->frequency_hz)
           << "spurious mode at " << m.frequency_hz << " Hz, seed " << seed;
     }
@@ -146,7 +135,7 @@ TEST(ModalFit, RemovesTheExponentialWindowsDamping) {
   blind_options.refinement.term_band_factor_low = 1.0;
   const ModalFitResult blind = fit_modal_model(data, blind_options);
   for (const Mode& t : truth.modes) {
-    const Mode* m = nearest(blind.model, t.frequency_hz);
+    const Mode* m = test::nearest_mode(blind.model, t.frequency_hz);
     ASSERT_NE(m, nullptr);
     EXPECT_NEAR(m->damping_ratio, t.damping_ratio + 1.0 / (t.omega_rad_per_s() * tau_s),
                 0.03 * m->damping_ratio)

@@ -228,14 +228,12 @@ SampleProcessor::SampleProcessor(const profile::Profile& profile, const process:
   }
   for (int a = 0; a < 3; ++a) {
     force_per_torque_[a] = estimator_.axis(a).force_per_torque_N_per_Nm();
-    inertia_kgm2_[static_cast<std::size_t>(a)] = estimator_.axis(a).inertia_kgm2();
+    inertia_force_per_acceleration_[static_cast<std::size_t>(a)] =
+        estimator_.axis(a).inertia_kgm2() * force_per_torque_[a];
   }
   revolution_velocity_ring_.assign(
       static_cast<std::size_t>(std::ceil(kLongestMeanRevolution_s * options_.sample_rate_hz)) + 2,
       {0.0, 0.0, 0.0});
-  for (std::size_t a = 0; a < 3; ++a) {
-    inertia_force_per_acceleration_[a] = inertia_kgm2_[a] * force_per_torque_[a];
-  }
   window_velocity_ring_.assign(
       std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(kWindowVelocityAverage_s *
                                                                     options_.sample_rate_hz))),

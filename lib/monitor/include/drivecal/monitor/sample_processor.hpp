@@ -211,7 +211,6 @@ class SampleProcessor {
   // Re-arming of the baseline detector after its alarms (unwrapped spindle angle).
   bool baseline_rearm_pending_ = false;
   double baseline_rearm_at_rad_ = 0.0;
-  std::array<double, 3> inertia_kgm2_{};  // J_e per axis (X, Y, Z)
   std::array<double, 3> force_per_torque_{};
   bool has_spindle_ = false;
   SpscRing<MonitorEvent> events_;

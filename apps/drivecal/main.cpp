@@ -123,6 +123,13 @@ int main(int argc, char** argv) {
   refit_cmd->add_flag("--fit-channel-delay", refit.fit_channel_delay,
                       "also fit a lead of the hammer channel against the drive's (an external "
                       "DAQ's filters; kept only where it is significant)");
+  std::vector<std::string> refit_load_torque;
+  refit_cmd
+      ->add_option("--load-torque", refit_load_torque,
+                   "constant load torque per axis, AXIS=auto|none|N·m (e.g. Z=1.55, the net "
+                   "weight of a vertical axis at the motor); default auto: estimated when the "
+                   "sweep shows one")
+      ->delimiter(',');
   refit_cmd->add_flag("-q,--quiet", refit.quiet, "no summary table");
 
   drivecal::machining::VirtualCommand virt;
@@ -244,6 +251,15 @@ int main(int argc, char** argv) {
       std::stringstream axes(refit_axes);
       for (std::string axis; std::getline(axes, axis, ',');) {
         if (!axis.empty()) refit.axes.insert(axis);
+      }
+      for (const std::string& item : refit_load_torque) {
+        const auto equals = item.find('=');
+        if (equals == std::string::npos || equals == 0) {
+          std::cerr << "drivecal refit: --load-torque '" << item
+                    << "': expected AXIS=auto, AXIS=none or AXIS=<N·m>\n";
+          return 1;
+        }
+        refit.load_torque[item.substr(0, equals)] = item.substr(equals + 1);
       }
       return drivecal::refit::run_refit_command(refit, std::cout, std::cerr);
     }

@@ -13,6 +13,7 @@
 #include <cmath>
 
 #include "drivecal/identify/sweep_identification.hpp"
+#include "drivecal/physics/drive.hpp"
 #include "drivecal/sim/machine_definition.hpp"
 #include "sim_sweep_capture.hpp"
 
@@ -68,6 +69,43 @@ TEST(SimSweepIdentification, MeetsTheTargetsOnTheDefaultXAxisSampledAt1kHz) {
   EXPECT_EQ(id.segmentation.presliding.size(), 1u) << id.segmentation.report();
   EXPECT_GE(id.segmentation.plateaus.size(), 2u * 12u);
   expect_within_targets(id, machine.axes[0]);
+}
+
+TEST(SimSweepIdentification, SeparatesTheNetWeightOfTheVerticalZAxisFromItsFriction) {
+  // Z carries 880 N net weight and asymmetric friction (0.9 / 0.8 N·m). The sweep determines
+  // T_L + T_C+ and T_L − T_C− (docs/friction-identification.md, "Constant load torque"); those,
+  // J_e and σ0 are held to the targets, T_L itself to the convention's a/2 = 0.05 N·m.
+  const sim::MachineDefinition machine = sim::default_machine();
+  const sim::AxisDefinition& z = machine.axes[2];
+  ASSERT_GT(z.table.constant_force_N, 0.0);
+  testing::SimSweepOptions o;
+  o.axis = 2;
+  o.sample_rate_hz = 1000.0;
+  testing::use_scope_resolution(o);
+  const testing::SimSweep sweep = testing::simulate_sweep(machine, o);
+  const SweepIdentification id = identify_sweep(sweep.run, sweep.datasheet);
+  const LoadTorqueEstimate& load = id.friction.load;
+  ASSERT_EQ(load.source, LoadTorqueEstimate::Source::estimated) << load.decision;
+  const double true_load_Nm =
+      physics::torque_from_force_Nm(z.table.constant_force_N, z.screw.lead_mm, z.screw.efficiency);
+  const double asymmetry_Nm = z.friction.positive.coulomb_Nm - z.friction.negative.coulomb_Nm;
+  EXPECT_NEAR(load.load_torque_Nm.value, true_load_Nm + 0.5 * asymmetry_Nm,
+              kCoulombTolerance * z.friction.negative.coulomb_Nm)
+      << load.decision;
+  ASSERT_TRUE(id.friction.positive.identified && id.friction.negative.identified);
+  const double up = load.load_torque_Nm.value + id.friction.positive.coulomb_Nm.value;
+  const double down = load.load_torque_Nm.value - id.friction.negative.coulomb_Nm.value;
+  EXPECT_LT(relative_error(up, true_load_Nm + z.friction.positive.coulomb_Nm), kCoulombTolerance);
+  EXPECT_LT(relative_error(down, true_load_Nm - z.friction.negative.coulomb_Nm), kCoulombTolerance);
+  ASSERT_TRUE(id.inertia.identified) << id.inertia.reason;
+  EXPECT_LT(relative_error(id.inertia.inertia_kgm2.value, testing::true_equivalent_inertia_kgm2(z)),
+            kInertiaTolerance)
+      << id.report();
+  ASSERT_TRUE(id.presliding.identified) << id.presliding.reason;
+  EXPECT_LT(
+      relative_error(id.presliding.sigma0_Nm_per_rad.value, z.friction.positive.sigma0_Nm_per_rad),
+      kSigma0Tolerance)
+      << id.presliding.report();
 }
 
 TEST(SimSweepIdentification, MeetsTheTargetsOnAShortenedSweepSampledAt10kHz) {

@@ -178,6 +178,10 @@ SyntheticCapture simulate_synthetic_sweep(const SyntheticPlant& p, const Synthet
   double th1 = 0.0, w1 = 0.0, th2 = 0.0, w2 = 0.0, z = 0.0, i = 0.0;
   double i_cmd = 0.0, integrator = 0.0, w_cmd = 0.0, position_correction = 0.0;
   double th_meas_prev = 0.0, w_meas = 0.0, w_report = 0.0, w_loop = 0.0;
+  // Equilibrium with the constant load: current, velocity integrator and coupling carry it.
+  i = i_cmd = integrator = p.load_torque_Nm / p.torque_constant_Nm_per_A;
+  th1 = p.load_torque_Nm / p.coupling_stiffness_Nm_per_rad;
+  th_meas_prev = std::floor(th1 / q) * q;
   const std::size_t n_ref = ref.angle_rad.size();
   const long total_steps = static_cast<long>(n_ref) * position_divider;
   for (long step = 0; step < total_steps; ++step) {
@@ -193,7 +197,7 @@ SyntheticCapture simulate_synthetic_sweep(const SyntheticPlant& p, const Synthet
     const double coupling =
         p.coupling_stiffness_Nm_per_rad * (th1 - th2) + p.coupling_damping_Nms_per_rad * (w1 - w2);
     w1 += h * (p.torque_constant_Nm_per_A * i - coupling) / p.motor_inertia_kgm2;
-    w2 += h * (coupling - friction) / p.load_inertia_kgm2;
+    w2 += h * (coupling - friction - p.load_torque_Nm) / p.load_inertia_kgm2;
     th1 += h * w1;
     th2 += h * w2;
     i += current_alpha * (i_cmd - i);

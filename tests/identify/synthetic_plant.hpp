@@ -31,6 +31,9 @@ struct SyntheticPlant {
   SyntheticFriction negative{0.48, 0.66, 2.2, 0.0028};
   double sigma0_Nm_per_rad = 9000.0;
   double sigma1_Nms_per_rad = 2.0;
+  // A constant torque on the load side (contract sign of T_c: the drive supplies it to hold the
+  // load), e.g. the net weight of a vertical axis; the plant starts in equilibrium with it.
+  double load_torque_Nm = 0.0;
   double step_rate_hz = 40000.0;
   double current_bandwidth_hz = 1200.0;
   double current_limit_A = 12.0;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <string>
 
 #include "drivecal/core/error.hpp"
@@ -127,6 +128,104 @@ TEST_F(SyntheticPlantIdentification, BriefReportNamesEveryResult) {
   EXPECT_TRUE(result_->summary.friction_identified);
   EXPECT_TRUE(result_->summary.presliding_identified);
   EXPECT_NE(result_->report().find("discarded"), std::string::npos);
+}
+
+TEST_F(SyntheticPlantIdentification, TakesASmallDirectionAsymmetryAsFrictionNotAsALoad) {
+  // 0.45 against 0.48 N·m: the friction's own asymmetry, kept per direction.
+  const LoadTorqueEstimate& load = result_->friction.load;
+  EXPECT_EQ(load.source, LoadTorqueEstimate::Source::none) << load.decision;
+  EXPECT_LT(load.offset_ratio, StaticFrictionOptions{}.load_detection_ratio);
+  EXPECT_GE(load.matched_pairs, 5);
+}
+
+// A vertical axis: symmetric friction and a net weight of twice the Coulomb level (S2).
+SyntheticPlant vertical_plant() {
+  SyntheticPlant p;
+  p.negative = p.positive;
+  p.load_torque_Nm = 0.9;
+  return p;
+}
+
+const SweepIdentification& vertical_identification() {
+  static const SweepIdentification id = [] {
+    const auto capture = testing::simulate_synthetic_sweep(vertical_plant(), SyntheticSweep{});
+    return identify_sweep(capture.run, capture.datasheet);
+  }();
+  return id;
+}
+
+TEST(SyntheticPlantConstantLoad, EstimatesTheNetWeightAndMeetsTheTargetsOfBothDirections) {
+  const SyntheticPlant plant = vertical_plant();
+  const SweepIdentification& id = vertical_identification();
+  const LoadTorqueEstimate& load = id.friction.load;
+  ASSERT_EQ(load.source, LoadTorqueEstimate::Source::estimated) << load.decision;
+  std::cout << "[ measured ] vertical synthetic axis: " << load.decision << "; T_C "
+            << id.friction.positive.coulomb_Nm.value << " / "
+            << id.friction.negative.coulomb_Nm.value << " N·m (true " << plant.positive.coulomb_Nm
+            << ")\n";
+  // T_L within 3 % of the Coulomb level (the scale the friction targets are on).
+  EXPECT_LT(std::abs(load.load_torque_Nm.value - plant.load_torque_Nm),
+            kCoulombTolerance * plant.positive.coulomb_Nm)
+      << load.decision;
+  EXPECT_GT(load.load_torque_Nm.std, 0.0);
+  EXPECT_LT(load.load_torque_Nm.std, 0.01 * plant.load_torque_Nm);
+  expect_direction_within_targets(id.friction.positive, plant.positive);
+  expect_direction_within_targets(id.friction.negative, plant.negative);
+  ASSERT_TRUE(id.inertia.identified) << id.inertia.reason;
+  EXPECT_LT(relative_error(id.inertia.inertia_kgm2.value, plant.equivalent_inertia_kgm2()),
+            kInertiaTolerance)
+      << id.inertia.report();
+  ASSERT_TRUE(id.presliding.identified) << id.presliding.reason;
+  EXPECT_LT(relative_error(id.presliding.sigma0_Nm_per_rad.value, plant.sigma0_Nm_per_rad),
+            kSigma0Tolerance)
+      << id.presliding.report();
+  EXPECT_NE(id.summary.brief_report().find("constant load torque"), std::string::npos);
+}
+
+TEST(SyntheticPlantConstantLoad, KeepsTheOffsetInTheCoulombLevelsWhenTheEstimateIsSwitchedOff) {
+  const auto capture = testing::simulate_synthetic_sweep(vertical_plant(), SyntheticSweep{});
+  IdentifyOptions options;
+  options.friction.load_torque = LoadTorqueMode::none;
+  const SweepIdentification id = identify_sweep(capture.run, capture.datasheet, options);
+  EXPECT_EQ(id.friction.load.source, LoadTorqueEstimate::Source::none);
+  EXPECT_GT(id.friction.load.offset_ratio, 1.0);
+  EXPECT_NE(id.friction.load.decision.find("not estimated"), std::string::npos);
+  // The negative direction would need a negative Coulomb level: held at its bound and warned.
+  bool warned = false;
+  for (const auto& w : id.summary.warnings) warned |= w.find("constant load torque?") != w.npos;
+  EXPECT_TRUE(warned);
+}
+
+TEST(SyntheticPlantConstantLoad, SubtractsAGivenLoadTorqueBeforeEveryFit) {
+  const SyntheticPlant plant = vertical_plant();
+  const auto capture = testing::simulate_synthetic_sweep(plant, SyntheticSweep{});
+  IdentifyOptions options;
+  options.signals.load_torque_Nm = plant.load_torque_Nm;
+  const SweepIdentification id = identify_sweep(capture.run, capture.datasheet, options);
+  EXPECT_EQ(id.friction.load.source, LoadTorqueEstimate::Source::given);
+  EXPECT_EQ(id.friction.load.load_torque_Nm.value, plant.load_torque_Nm);
+  EXPECT_LT(id.friction.load.offset_ratio, 0.05);
+  expect_direction_within_targets(id.friction.positive, plant.positive);
+  expect_direction_within_targets(id.friction.negative, plant.negative);
+}
+
+TEST(LoadTorqueOffset, PairsPlateausOfEqualSpeedInterpolatingTheNegativeDirection) {
+  // T(v) = 0.3 + sgn(v)·(0.5 + 0.01|v|): offset 0.3, friction 0.5 + 0.01|v|.
+  std::vector<Plateau> plateaus;
+  const auto add = [&](double v) {
+    Plateau p;
+    p.direction = v > 0 ? 1 : -1;
+    p.velocity_rad_per_s = v;
+    p.torque_Nm = 0.3 + (v > 0 ? 1.0 : -1.0) * (0.5 + 0.01 * std::abs(v));
+    plateaus.push_back(p);
+  };
+  for (double v : {1.0, 2.0, 5.0, 10.0, 40.0}) add(v);  // matched at 2, 5, 10, 40 only:
+  for (double v : {-1.5, -4.0, -10.0, -60.0}) add(v);   // 1 is below the negative range
+  const LoadTorqueEstimate e = load_torque_offset(plateaus);
+  EXPECT_EQ(e.matched_pairs, 4);
+  EXPECT_NEAR(e.offset_Nm, 0.3, 1e-12);
+  EXPECT_NEAR(e.offset_ratio, 0.3 / (0.5 + 0.01 * (2.0 + 5.0 + 10.0 + 40.0) / 4.0), 1e-12);
+  EXPECT_TRUE(std::isnan(load_torque_offset({plateaus.front()}).offset_ratio));
 }
 
 TEST(SyntheticPlantEdgeCases, ReportsSigma0AndSigma1AsNotIdentifiedWithoutPresliding) {

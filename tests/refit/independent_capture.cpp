@@ -68,8 +68,10 @@ IndependentAxisRuns make_independent_runs(const IndependentPlant& plant, const s
   const double lsb_A = plant.drive.current_lsb_A;
   for (std::size_t i = 0; i < n; ++i) {
     time.values.push_back(static_cast<double>(i) / fs);
-    const double current_A = (torque_Nm[i] + plant.output_noise_std_Nm * normal(rng)) /
-                             out.datasheet.torque_constant_Nm_per_A;
+    // The drive also carries the sweep plant's constant load (a vertical axis's net weight).
+    const double current_A =
+        (plant.drive.load_torque_Nm + torque_Nm[i] + plant.output_noise_std_Nm * normal(rng)) /
+        out.datasheet.torque_constant_Nm_per_A;
     current.values.push_back(lsb_A * std::round(current_A / lsb_A));  // ADC quantisation
     velocity.values.push_back(0.0);
     force.values.push_back(force_N[i] + plant.force_noise_std_N * normal(rng));

@@ -151,6 +151,56 @@ TEST(RefitIndependentPlant, WritesTheMeasuredValidationIntoTheProfileAndTheSumma
   EXPECT_NE(table.find("Hz on the measured FRF (coherent to"), std::string::npos) << table;
 }
 
+TEST(RefitIndependentPlant, IdentifiesAVerticalAxisWithItsNetWeightAsAConstantLoadTorque) {
+  // Symmetric friction and a net weight of about twice the Coulomb level, in the sweep and in
+  // the impulse record's current (docs/friction-identification.md, "Constant load torque").
+  IndependentPlant z;
+  z.drive.seed = 51;
+  z.drive.negative = z.drive.positive;
+  z.drive.load_torque_Nm = 1.1;
+  z.seed = 53;
+  const RefitResult r =
+      refit_capture(testing::make_capture({{"Z", make_independent_runs(z, "Z")}}), "vertical");
+  ASSERT_EQ(r.axes.size(), 1u);
+  const AxisRefit& a = r.axes.front();
+  ASSERT_TRUE(a.ok()) << (a.errors.empty() ? "" : a.errors.front());
+  ASSERT_TRUE(a.profile->load_torque_Nm);
+  EXPECT_NEAR(*a.profile->load_torque_Nm, z.drive.load_torque_Nm,
+              0.03 * z.drive.positive.coulomb_Nm);
+  ASSERT_TRUE(a.profile->load_torque_std_Nm);
+  EXPECT_GT(*a.profile->load_torque_std_Nm, 0.0);
+  expect_friction_targets(a, z.drive);
+  expect_modal_targets(a, z);
+  EXPECT_EQ(a.profile->provenance.at("sweep").at("load_torque").at("source"), "estimated");
+  EXPECT_NE(r.summary_table().find("load torque T_L"), std::string::npos) << r.summary_table();
+  const profile::Profile back = profile::profile_from_json(
+      nlohmann::json::parse(profile_document(r).dump()), "refit document");
+  EXPECT_EQ(back.axes.at("Z").load_torque_Nm, a.profile->load_torque_Nm);
+}
+
+TEST(RefitCapture, TakesAGivenLoadTorquePerAxisAndRejectsAMalformedOne) {
+  IndependentPlant z;
+  z.drive.negative = z.drive.positive;
+  z.drive.load_torque_Nm = 1.1;
+  RefitOptions options;
+  options.load_torque["Z"] = LoadTorqueSetting::parse("1.1", "--load-torque Z");
+  const RefitResult r = refit_capture(testing::make_capture({{"Z", make_independent_runs(z, "Z")}}),
+                                      "given", options);
+  ASSERT_TRUE(r.axes.front().ok());
+  EXPECT_EQ(r.axes.front().profile->load_torque_Nm, 1.1);
+  EXPECT_EQ(r.axes.front().profile->provenance.at("sweep").at("load_torque").at("source"), "given");
+  EXPECT_EQ(LoadTorqueSetting::parse("none", "x").mode, identify::LoadTorqueMode::none);
+  EXPECT_FALSE(LoadTorqueSetting::parse("auto", "x").known_Nm);
+  for (const char* bad : {"", "heavy", "1.5Nm", "nan", "inf"}) {
+    try {
+      LoadTorqueSetting::parse(bad, "--load-torque Z");
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("--load-torque Z"), std::string::npos) << e.what();
+    }
+  }
+}
+
 // ---- bad and incomplete captures ------------------------------------------------------------
 
 TEST(RefitCapture, AnAxisWithoutImpulseRunFailsAloneAndNamesWhatIsMissing) {

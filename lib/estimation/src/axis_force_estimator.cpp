@@ -43,6 +43,11 @@ double checked_sample_time_s(const profile::AxisProfile& axis, double sample_rat
   if (axis.friction_negative) {
     detail::validate_friction(*axis.friction_negative, source, prefix + "friction_negative");
   }
+  if (axis.load_torque_Nm && !std::isfinite(*axis.load_torque_Nm)) {
+    throw InputError("constant load torque is not finite",
+                     field_where(source, prefix + "load_torque_Nm"),
+                     "the net weight of a vertical axis in N·m at the motor, or leave it out");
+  }
   return T;
 }
 
@@ -79,6 +84,7 @@ AxisForceEstimator::AxisForceEstimator(const profile::AxisProfile& axis, double 
       inertia_kgm2_(axis.inertia_kgm2),
       force_per_torque_(physics::force_from_torque_N(1.0, axis.screw_lead_mm, axis.efficiency)),
       friction_(axis.directional_friction()),
+      constant_load_torque_Nm_(axis.load_torque_Nm.value_or(0.0)),
       steady_start_(options.steady_start),
       differentiator_(sample_rate_hz, options.acceleration, "options.acceleration"),
       compensator_(axis.compensator, source, "axes." + axis_name + ".compensator"),
@@ -105,7 +111,9 @@ AxisEstimate AxisForceEstimator::step(const AxisSample& sample) noexcept {
                     : physics::lugre_steady_state_z(p, v);
   e.friction_torque_Nm = physics::lugre_friction(p, z_rad_, physics::lugre_z_dot(p, z_rad_, v), v);
 
-  e.disturbance_torque_Nm = e.motor_torque_Nm - e.inertia_torque_Nm - e.friction_torque_Nm;  // (1)
+  e.constant_load_torque_Nm = constant_load_torque_Nm_;
+  e.disturbance_torque_Nm = e.motor_torque_Nm - e.inertia_torque_Nm - e.friction_torque_Nm -
+                            e.constant_load_torque_Nm;  // (1) with the constant load T_L
   if (!started_) {
     if (steady_start_) compensator_.set_steady_state(e.disturbance_torque_Nm);
     started_ = true;

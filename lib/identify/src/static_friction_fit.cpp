@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <nlopt.hpp>
 
 #include "covariance_support.hpp"
@@ -213,8 +214,8 @@ DirectionFrictionFit fit_direction(const std::vector<Plateau>& plateaus, int dir
   if (!std::isfinite(c(0, 0))) f.coulomb_Nm.std = f.static_Nm.std = INFINITY;
   if (coulomb <= 10.0 * kMinCoulombNm) {
     f.warnings.push_back(
-        "Coulomb level at zero in this direction: a constant load torque? "
-        "(SweepSignalOptions.load_torque_Nm)");
+        "Coulomb level at zero in this direction: a constant load torque? (drivecal refit "
+        "--load-torque AXIS=auto or =N·m)");
   }
   physics::LuGreParameters p = f.lugre(1.0, 0.0);
   double ss = 0.0;
@@ -270,6 +271,9 @@ void StaticFrictionOptions::validate() const {
   if (global_evaluations < 10) fail("global_evaluations", "must be at least 10");
   if (max_iterations < 1) fail("max_iterations", "must be positive");
   if (curve_points < 2) fail("curve_points", "must be at least 2");
+  if (!(load_detection_ratio > 0.0) || !std::isfinite(load_detection_ratio)) {
+    fail("load_detection_ratio", "must be positive");
+  }
 }
 
 physics::LuGreParameters DirectionFrictionFit::lugre(double sigma0_Nm_per_rad,
@@ -290,16 +294,108 @@ physics::DirectionalLuGreParameters StaticFrictionFit::lugre(double sigma0_Nm_pe
 }
 
 std::string StaticFrictionFit::report() const {
-  std::string r;
+  std::string r = "constant load torque: " + load.decision + "\n";
   append_direction(r, positive);
   append_direction(r, negative);
   return r;
+}
+
+LoadTorqueEstimate load_torque_offset(const std::vector<Plateau>& plateaus) {
+  LoadTorqueEstimate e;
+  std::vector<const Plateau*> negative;
+  for (const Plateau& p : plateaus) {
+    if (p.direction < 0) negative.push_back(&p);
+  }
+  std::sort(negative.begin(), negative.end(), [](const Plateau* a, const Plateau* b) {
+    return std::abs(a->velocity_rad_per_s) < std::abs(b->velocity_rad_per_s);
+  });
+  double half_sum = 0.0, half_difference = 0.0;
+  for (const Plateau& p : plateaus) {
+    if (p.direction <= 0 || negative.empty()) continue;
+    const double v = std::abs(p.velocity_rad_per_s);
+    // The negative direction's torque at −v, linear in |v| between its neighbouring plateaus.
+    const auto above = std::find_if(negative.begin(), negative.end(), [&](const Plateau* q) {
+      return std::abs(q->velocity_rad_per_s) >= v;
+    });
+    if (above == negative.end()) continue;
+    double t_negative = (*above)->torque_Nm;
+    const double v_above = std::abs((*above)->velocity_rad_per_s);
+    if (v_above > v) {
+      if (above == negative.begin()) continue;  // below the negative direction's speed range
+      const Plateau* below = *(above - 1);
+      const double v_below = std::abs(below->velocity_rad_per_s);
+      const double w = (v - v_below) / (v_above - v_below);
+      t_negative = (1.0 - w) * below->torque_Nm + w * (*above)->torque_Nm;
+    }
+    half_sum += 0.5 * (p.torque_Nm + t_negative);         // T_L + (T_ss,+ − T_ss,−)/2
+    half_difference += 0.5 * (p.torque_Nm - t_negative);  // (T_ss,+ + T_ss,−)/2
+    ++e.matched_pairs;
+  }
+  if (e.matched_pairs < 2 || !(half_difference > 0.0)) {
+    e.offset_ratio = std::numeric_limits<double>::quiet_NaN();
+    return e;
+  }
+  e.offset_Nm = half_sum / e.matched_pairs;
+  e.offset_ratio = std::abs(half_sum) / half_difference;
+  return e;
 }
 
 StaticFrictionFit fit_static_friction(const std::vector<Plateau>& plateaus,
                                       const StaticFrictionOptions& options) {
   options.validate();
   StaticFrictionFit f;
+  f.load = load_torque_offset(plateaus);
+  LoadTorqueEstimate& load = f.load;
+  const bool large = load.offset_ratio > options.load_detection_ratio;  // false for NaN
+  char text[256];
+  if (!large) {
+    std::snprintf(text, sizeof text,
+                  "no constant load torque: direction offset %.3g N·m, ratio %.3g ≤ %.3g over %d "
+                  "plateau pairs",
+                  load.offset_Nm, load.offset_ratio, options.load_detection_ratio,
+                  load.matched_pairs);
+  } else if (options.load_torque == LoadTorqueMode::none) {
+    std::snprintf(text, sizeof text,
+                  "not estimated (load torque mode none): direction offset %.3g N·m, ratio %.3g "
+                  "> %.3g, kept in the Coulomb levels",
+                  load.offset_Nm, load.offset_ratio, options.load_detection_ratio);
+  }
+  if (!large || options.load_torque == LoadTorqueMode::none) {
+    load.decision = text;
+    f.positive = fit_direction(plateaus, 1, options);
+    f.negative = fit_direction(plateaus, -1, options);
+    return f;
+  }
+  // (S2): the two directions refitted on T − T_L; T_L from the offset T_0, then corrected by half
+  // the remaining Coulomb difference (exact: T_L enters each direction's T_C with opposite signs).
+  const auto fit_shifted = [&](double load_Nm) {
+    std::vector<Plateau> shifted = plateaus;
+    for (Plateau& p : shifted) p.torque_Nm -= load_Nm;
+    f.positive = fit_direction(shifted, 1, options);
+    f.negative = fit_direction(shifted, -1, options);
+    return f.positive.identified && f.negative.identified;
+  };
+  double t_l = load.offset_Nm;
+  if (fit_shifted(t_l)) {
+    t_l += 0.5 * (f.positive.coulomb_Nm.value - f.negative.coulomb_Nm.value);
+    if (fit_shifted(t_l)) {
+      load.source = LoadTorqueEstimate::Source::estimated;
+      load.load_torque_Nm = {
+          t_l, 0.5 * std::hypot(f.positive.coulomb_Nm.std, f.negative.coulomb_Nm.std)};
+      std::snprintf(text, sizeof text,
+                    "estimated T_L = %.4g ± %.2g N·m (direction offset ratio %.3g > %.3g over %d "
+                    "plateau pairs; one Coulomb level for both directions)",
+                    t_l, load.load_torque_Nm.std, load.offset_ratio, options.load_detection_ratio,
+                    load.matched_pairs);
+      load.decision = text;
+      return f;
+    }
+  }
+  std::snprintf(text, sizeof text,
+                "not estimated: the fits on T − %.4g N·m failed; the offset (ratio %.3g) stays in "
+                "the Coulomb levels",
+                t_l, load.offset_ratio);
+  load.decision = text;
   f.positive = fit_direction(plateaus, 1, options);
   f.negative = fit_direction(plateaus, -1, options);
   return f;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 
 namespace drivecal::identify {
 namespace {
@@ -91,14 +92,32 @@ SweepIdentification identify_sweep(const SweepSignals& signals, const IdentifyOp
   Summary& s = id.summary;
   id.segmentation = segment_sweep(signals, options.segmentation);
   const auto t1 = clock::now();
-  id.friction = fit_static_friction(id.segmentation.plateaus, options.friction);
+  const bool given = options.signals.load_torque_Nm != 0.0;
+  StaticFrictionOptions friction_options = options.friction;
+  if (given) friction_options.load_torque = LoadTorqueMode::none;  // already subtracted
+  id.friction = fit_static_friction(id.segmentation.plateaus, friction_options);
+  LoadTorqueEstimate& load = id.friction.load;
+  if (given) {
+    load.source = LoadTorqueEstimate::Source::given;
+    load.load_torque_Nm = {options.signals.load_torque_Nm, 0.0};
+    load.decision = format(
+        "given T_L = %.4g N·m, subtracted before every fit (remaining offset "
+        "ratio %.3g)",
+        options.signals.load_torque_Nm, load.offset_ratio);
+  }
+  // The inertia and pre-sliding fits remove the friction map, so they see T − T_L as well (S2).
+  std::optional<SweepSignals> shifted;
+  if (load.source == LoadTorqueEstimate::Source::estimated) {
+    shifted = signals;
+    for (double& t : shifted->torque_Nm) t -= load.load_torque_Nm.value;
+  }
+  const SweepSignals& fitted = shifted ? *shifted : signals;
   const auto t2 = clock::now();
-  id.inertia = fit_inertia(signals, id.segmentation.ramps, id.friction, options.inertia);
+  id.inertia = fit_inertia(fitted, id.segmentation.ramps, id.friction, options.inertia);
   const auto t3 = clock::now();
   std::optional<double> inertia;
   if (id.inertia.identified) inertia = id.inertia.inertia_kgm2.value;
-  id.presliding =
-      fit_presliding(signals, id.segmentation, id.friction, inertia, options.presliding);
+  id.presliding = fit_presliding(fitted, id.segmentation, id.friction, inertia, options.presliding);
   const auto t4 = clock::now();
   s.segmentation_s = seconds(t0, t1);
   s.friction_s = seconds(t1, t2);
@@ -132,6 +151,7 @@ SweepIdentification identify_sweep(const SweepSignals& signals, const IdentifyOp
   } else {
     t += "J_e not identified (" + id.inertia.reason + ")\n";
   }
+  if (load.present()) t += "constant load torque: " + load.decision + "\n";
   line_for(t, id.friction.positive);
   line_for(t, id.friction.negative);
   if (id.presliding.identified) {

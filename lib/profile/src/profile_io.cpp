@@ -146,8 +146,9 @@ AxisProfile read_axis(const JsonFields& object, const ReadOptions& options) {
   if (options.reject_unknown_fields) {
     object.reject_unknown({"torque_constant_Nm_per_A", "screw_lead_mm", "efficiency",
                            "inertia_kgm2", "inertia_std_kgm2", "friction", "friction_std",
-                           "friction_negative", "friction_negative_std", "modes", "damped_pairs",
-                           "real_poles", "direct_term", "compensator", "validation", "provenance"});
+                           "friction_negative", "friction_negative_std", "load_torque_Nm",
+                           "load_torque_std_Nm", "modes", "damped_pairs", "real_poles",
+                           "direct_term", "compensator", "validation", "provenance"});
   }
   AxisProfile a;
   a.torque_constant_Nm_per_A = any_number(object, "torque_constant_Nm_per_A");
@@ -159,6 +160,8 @@ AxisProfile read_axis(const JsonFields& object, const ReadOptions& options) {
   a.friction_std = optional_friction(object, "friction_std", options);
   a.friction_negative = optional_friction(object, "friction_negative", options);
   a.friction_negative_std = optional_friction(object, "friction_negative_std", options);
+  a.load_torque_Nm = optional_number(object, "load_torque_Nm");
+  a.load_torque_std_Nm = optional_number(object, "load_torque_std_Nm");
   a.modes = read_modes(object.objects("modes"), options);
   if (object.has("damped_pairs")) {
     a.damped_pairs = read_modes(object.objects("damped_pairs"), options);
@@ -241,6 +244,8 @@ ordered_json axis_to_json(const AxisProfile& a) {
   if (a.friction_negative_std) {
     j["friction_negative_std"] = friction_to_json(*a.friction_negative_std);
   }
+  if (a.load_torque_Nm) j["load_torque_Nm"] = *a.load_torque_Nm;
+  if (a.load_torque_std_Nm) j["load_torque_std_Nm"] = *a.load_torque_std_Nm;
   j["modes"] = modes_to_json(a.modes);
   if (!a.damped_pairs.empty()) j["damped_pairs"] = modes_to_json(a.damped_pairs);
   if (!a.real_poles.empty()) {

@@ -136,6 +136,8 @@ void validate_axis(const Checker& check, const AxisProfile& a, double sample_rat
   if (a.friction_negative_std) {
     check.friction_std(*a.friction_negative_std, path + ".friction_negative_std");
   }
+  if (a.load_torque_Nm) check.finite(*a.load_torque_Nm, path + ".load_torque_Nm");
+  check.optional_non_negative(a.load_torque_std_Nm, path + ".load_torque_std_Nm");
   const auto second_order = [&](const std::vector<Mode>& terms, const std::string& key) {
     for (std::size_t k = 0; k < terms.size(); ++k) {
       const Mode& m = terms[k];

@@ -97,6 +97,16 @@ nlohmann::json sweep_provenance(const identify::SweepIdentification& id) {
   };
   j["friction_positive"] = direction(id.friction.positive);
   j["friction_negative"] = direction(id.friction.negative);
+  const auto& load = id.friction.load;
+  j["load_torque"] = {
+      {"source", load.source == identify::LoadTorqueEstimate::Source::estimated ? "estimated"
+                 : load.source == identify::LoadTorqueEstimate::Source::given   ? "given"
+                                                                                : "none"},
+      {"estimate", estimate_json(load.load_torque_Nm)},
+      {"offset_Nm", load.offset_Nm},
+      {"matched_pairs", load.matched_pairs},
+      {"decision", load.decision}};
+  if (std::isfinite(load.offset_ratio)) j["load_torque"]["offset_ratio"] = load.offset_ratio;
   j["inertia"] = {{"identified", id.inertia.identified},
                   {"ramps", id.inertia.ramps},
                   {"rms_residual_Nm", id.inertia.rms_residual_Nm},
@@ -213,6 +223,29 @@ double noise_psd(const frf::FrfResult& r, double sample_rate_hz, double floor_re
 
 }  // namespace
 
+LoadTorqueSetting LoadTorqueSetting::parse(const std::string& text, const std::string& where) {
+  LoadTorqueSetting s;
+  if (text == "auto") return s;
+  if (text == "none") {
+    s.mode = identify::LoadTorqueMode::none;
+    return s;
+  }
+  std::size_t used = 0;
+  double value = 0.0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(value)) {
+    throw InputError("'" + text + "' is not auto, none or a torque in N·m", where,
+                     "e.g. Z=auto, Z=none or Z=1.55 (N·m at the motor, positive when the load "
+                     "pushes toward the axis's negative end)");
+  }
+  s.known_Nm = value;
+  return s;
+}
+
 void RefitOptions::validate() const {
   if (sample_rate_hz && !(*sample_rate_hz >= profile::kMinSampleRateHz &&
                           *sample_rate_hz <= profile::kMaxSampleRateHz)) {
@@ -222,6 +255,11 @@ void RefitOptions::validate() const {
     throw InputError("must be in (0, 1)", "RefitOptions.noise_floor_relative");
   }
   identify.validate();
+  for (const auto& [axis, setting] : load_torque) {
+    if (setting.known_Nm && !std::isfinite(*setting.known_Nm)) {
+      throw InputError("must be finite", "RefitOptions.load_torque." + axis);
+    }
+  }
   frf.validate();
   modal.validate();
 }
@@ -263,7 +301,12 @@ AxisRefit refit_axis(const capture::Capture& capture, const std::string& axis,
     out.sweep_run = sweep->name;
     const auto start = clock::now();
     try {
-      out.sweep = identify::identify_sweep(*sweep, datasheet, options.identify);
+      identify::IdentifyOptions identify_options = options.identify;
+      if (const auto it = options.load_torque.find(axis); it != options.load_torque.end()) {
+        identify_options.friction.load_torque = it->second.mode;
+        if (it->second.known_Nm) identify_options.signals.load_torque_Nm = *it->second.known_Nm;
+      }
+      out.sweep = identify::identify_sweep(*sweep, datasheet, identify_options);
       const auto& id = *out.sweep;
       for (const auto& w : id.summary.warnings)
         out.warnings.push_back(run_path(capture, *sweep) + ": " + w);
@@ -345,6 +388,10 @@ AxisRefit refit_axis(const capture::Capture& capture, const std::string& axis,
   a.friction_std = finite_std(positive.std);
   a.friction_negative = negative.value;
   a.friction_negative_std = finite_std(negative.std);
+  if (id.friction.load.present()) {
+    a.load_torque_Nm = id.friction.load.load_torque_Nm.value;
+    a.load_torque_std_Nm = finite_std(id.friction.load.load_torque_Nm.std);
+  }
   compensator::store_modal_model(out.modal->model, a);
   compensator::store_compensator(*out.compensator, a);
   a.provenance = {{"sweep_run", out.sweep_run},

@@ -69,6 +69,9 @@ int run_refit_command(const RefitCommand& command, std::ostream& out, std::ostre
     options.axes = command.axes;
     options.sample_rate_hz = command.sample_rate_hz;
     options.modal.refinement.fit_channel_delay = command.fit_channel_delay;
+    for (const auto& [axis, text] : command.load_torque) {
+      options.load_torque[axis] = LoadTorqueSetting::parse(text, "--load-torque " + axis);
+    }
     const RefitResult result = refit_capture(command.capture_file, options);
     if (!command.quiet) out << result.summary_table();
     if (result.profile) {

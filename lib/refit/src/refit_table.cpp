@@ -41,6 +41,12 @@ std::string RefitResult::summary_table() const {
         out << "  inertia J_e           " << with_relative_std("%.6g", id.inertia.inertia_kgm2)
             << " kg·m²  (" << id.inertia.ramps << " ramps)\n";
       }
+      if (id.friction.load.present()) {
+        const bool given = id.friction.load.source == identify::LoadTorqueEstimate::Source::given;
+        out << "  load torque T_L       "
+            << with_relative_std("%.4g", id.friction.load.load_torque_Nm) << " N·m  ("
+            << (given ? "given" : "estimated: one Coulomb level for both directions") << ")\n";
+      }
       for (const auto* d : {&id.friction.positive, &id.friction.negative}) {
         const char* name = d->direction > 0 ? "+" : "−";
         if (!d->identified) {

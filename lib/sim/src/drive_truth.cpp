@@ -60,6 +60,9 @@ std::string compare_with_profile(const std::vector<DriveTruth>& truth,
     std::snprintf(head, sizeof head, " %12s %12s %10s\n", "identified", "true", "error");
     out << padded("axis " + t.axis, 24) << head
         << row("J_e kg·m²", a.inertia_kgm2, t.equivalent_inertia_kgm2);
+    if (t.load_torque_Nm != 0.0 || a.load_torque_Nm) {
+      out << row("T_L N·m", a.load_torque_Nm.value_or(0.0), t.load_torque_Nm);
+    }
     friction_rows(out, "+", a.friction, t.friction_positive);
     friction_rows(out, "−", a.friction_negative.value_or(a.friction), t.friction_negative);
   }
@@ -80,6 +83,8 @@ std::vector<DriveTruth> drive_truth(const MachineDefinition& definition) {
                                 a.table.mass_kg * p * p / a.screw.efficiency;
     t.friction_positive = a.friction.positive;
     t.friction_negative = a.friction.negative;
+    t.load_torque_Nm = physics::torque_from_force_Nm(a.table.constant_force_N, a.screw.lead_mm,
+                                                     a.screw.efficiency);
     out.push_back(t);
   }
   return out;
@@ -93,7 +98,8 @@ nlohmann::ordered_json to_json(const std::vector<DriveTruth>& truth) {
                     {"efficiency", t.efficiency},
                     {"inertia_kgm2", t.equivalent_inertia_kgm2},
                     {"friction", friction_json(t.friction_positive)},
-                    {"friction_negative", friction_json(t.friction_negative)}};
+                    {"friction_negative", friction_json(t.friction_negative)},
+                    {"load_torque_Nm", t.load_torque_Nm}};
   }
   return {{"format", "virtual-tnc-truth"}, {"format_version", 1}, {"axes", axes}};
 }

@@ -4,9 +4,12 @@
 //
 //   T_m = K_t · i                                                   motor torque
 //   T_f = σ0 z + σ1 ż + σ2 Ω,  z run live (lib/physics lugre_step)   LuGre friction  (L1)–(L5)
-//   T_d = T_m − J_e · dΩ/dt − T_f                                   eq. 1
+//   T_d = T_m − J_e · dΩ/dt − T_f − T_L                             eq. 1 (T_L: see below)
 //   T_a = compensator(T_d)                                          eq. 5, (K5)
 //   F   = T_a · η · 2π / l,   F_unc = T_d · η · 2π / l              eq. 2
+//
+// T_L is the profile's constant load torque (extension `load_torque_Nm`, 0 when absent): the net
+// weight of a vertical axis that is not process load, so F is the process force alone.
 //
 // F is the contract's load force of the axis: the external (cutting) force on the axis's moving
 // body (the table for X and Y, the head for Z), positive when it pushes that body toward the axis's
@@ -57,6 +60,7 @@ struct AxisEstimate {
   double acceleration_rad_per_s2 = 0.0;  // dΩ/dt used in eq. 1
   double inertia_torque_Nm = 0.0;        // J_e·dΩ/dt
   double friction_torque_Nm = 0.0;       // T_f (LuGre, at the sample)
+  double constant_load_torque_Nm = 0.0;  // T_L, the profile's load_torque_Nm (0 when absent)
   double disturbance_torque_Nm = 0.0;    // T_d of eq. 1, the compensator's input
   double load_torque_Nm = 0.0;           // T_a, the compensator's output (eq. 5)
   double force_N = 0.0;                  // F = T_a·η·2π/l (eq. 2), compensated
@@ -100,6 +104,7 @@ class AxisForceEstimator {
   double inertia_kgm2_;
   double force_per_torque_;
   physics::DirectionalLuGreParameters friction_;
+  double constant_load_torque_Nm_;
   bool steady_start_;
   AccelerationDifferentiator differentiator_;
   CompensatorFilter compensator_;

@@ -8,6 +8,14 @@
 // Stribeck velocity makes the problem non-convex; for fixed v_s it is linear in (T_C, T_S − T_C,
 // σ2), so a global search over log v_s (NLopt DIRECT-L) of the profiled weighted sum of squares
 // gives the start, and Ceres refines all four with bounds (T_C > 0, T_S ≥ T_C, v_s > 0, σ2 ≥ 0).
+//
+// Constant load torque (docs/friction-identification.md, "Constant load torque"): a torque T_L
+// the drive carries at every speed (a vertical axis's net weight) adds to both directions' plateau
+// torques alike; a sweep cannot tell it from a difference of the two Coulomb levels. When the
+// plateaus show a direction offset larger than friction asymmetry plausibly explains, T_L is
+// estimated under the convention that both directions have one Coulomb level:
+//
+//   T(v) = T_L + T_ss,dir(v),   T_C+ = T_C−                                          (S2)
 
 #include <string>
 #include <vector>
@@ -18,7 +26,20 @@
 
 namespace drivecal::identify {
 
+// What the fit does about a constant load torque T_L (S2).
+enum class LoadTorqueMode {
+  automatic,  // estimated when the matched plateaus' offset ratio exceeds load_detection_ratio
+  none,       // never estimated: an offset stays in the two directions' Coulomb levels
+};
+
 struct StaticFrictionOptions {
+  LoadTorqueMode load_torque = LoadTorqueMode::automatic;
+  // The detection statistic r = |T_0| / T̄ over plateau pairs of equal speed in both directions,
+  // T_0 the mean half-sum of their torques (the offset common to both directions) and T̄ the mean
+  // half-difference (the friction): above this, T_L is estimated. 0.2 = the Coulomb levels of
+  // the two directions would differ by more than 2·0.2/(1 ± 0.2) ≈ 35–50 %, which ball-screw
+  // friction does not, while a net weight of a few tenths of the friction already does.
+  double load_detection_ratio = 0.2;
   int min_plateaus = 5;  // per direction: fewer and the direction is not identified
   // Floor on each plateau's standard error, as a fraction of the direction's median |T|, so that
   // the weights reflect model error (position-dependent friction, ripple) rather than only noise.
@@ -67,9 +88,24 @@ struct DirectionFrictionFit {
   physics::LuGreParameters lugre(double sigma0_Nm_per_rad, double sigma1_Nms_per_rad) const;
 };
 
+// The constant load torque T_L (S2): estimated here, given by the user, or none.
+struct LoadTorqueEstimate {
+  enum class Source { none, estimated, given };
+  Source source = Source::none;
+  Estimate load_torque_Nm{0.0, 0.0};  // T_L, contract sign of T_c (0 ± 0 with source none)
+  // Detection statistic r = |T_0|/T̄ (NaN when fewer than two plateau pairs match) and T_0.
+  double offset_ratio = 0.0;
+  double offset_Nm = 0.0;
+  int matched_pairs = 0;
+  std::string decision;  // one line: what was decided and why
+  bool present() const noexcept { return source != Source::none; }
+};
+
 struct StaticFrictionFit {
   DirectionFrictionFit positive;  // v > 0
   DirectionFrictionFit negative;  // v < 0 (magnitudes: T_C, T_S > 0 oppose the motion)
+  // With load.source == estimated the two direction fits are of the plateau torques minus T_L.
+  LoadTorqueEstimate load;
 
   bool any_identified() const noexcept { return positive.identified || negative.identified; }
   // The direction identified for v's sign, or the other one if that is the only one.
@@ -81,8 +117,13 @@ struct StaticFrictionFit {
   std::string report() const;
 };
 
-// Fits both directions from the plateaus. Never throws for bad data (a direction is then not
-// identified, with the reason); throws InputError for invalid options.
+// The detection statistic of (S2) on the plateaus: pairs of one plateau per direction at equal
+// speed (the negative direction interpolated linearly in |v| within its speed range).
+LoadTorqueEstimate load_torque_offset(const std::vector<Plateau>& plateaus);
+
+// Fits both directions from the plateaus, with T_L per options.load_torque. Never throws for bad
+// data (a direction is then not identified, with the reason); throws InputError for invalid
+// options.
 StaticFrictionFit fit_static_friction(const std::vector<Plateau>& plateaus,
                                       const StaticFrictionOptions& options = {});
 

@@ -86,6 +86,13 @@ struct AxisProfile {
   std::optional<physics::LuGreParameters> friction_std;           // contract-optional, each ≥ 0
   std::optional<physics::LuGreParameters> friction_negative;      // extension
   std::optional<physics::LuGreParameters> friction_negative_std;  // extension, each ≥ 0
+  // Extension: a constant load torque (N·m, sign of the contract's T_c) the drive carries at all
+  // times and that is not process load, e.g. the net weight of a vertical axis after its
+  // counterbalance (docs/friction-identification.md, "Constant load torque"). The runtime removes
+  // it with the friction; a reader that ignores it sees it as a constant load torque, which is
+  // what it physically is. Absent: none.
+  std::optional<double> load_torque_Nm;
+  std::optional<double> load_torque_std_Nm;  // extension, ≥ 0
   // Fitted disturbance FRF (docs/profile-format.md, "Disturbance FRF"):
   //   G(s) = Σ modes + Σ damped_pairs + Σ real_poles + direct_term
   // `modes` are the contract's structural modes (may be empty); the others are extensions: heavily

@@ -12,6 +12,7 @@
 // with a warning). Works on any contract-conformant capture: nothing depends on who wrote it.
 
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -29,12 +30,24 @@
 
 namespace drivecal::refit {
 
+// One axis's constant load torque: automatic (estimated when the sweep shows it), none (never
+// estimated), or a known value in N·m (contract sign of T_c), subtracted before every fit.
+struct LoadTorqueSetting {
+  identify::LoadTorqueMode mode = identify::LoadTorqueMode::automatic;
+  std::optional<double> known_Nm;  // set: the value is given and `mode` is ignored
+  // "auto", "none" or a number (N·m); InputError naming `where` otherwise.
+  static LoadTorqueSetting parse(const std::string& text, const std::string& where);
+};
+
 struct RefitOptions {
   std::set<std::string> axes;  // empty: every axis the capture has runs for
   // The runtime's sample rate the compensator is built for (profile sample_rate_hz); none: the
   // sample rate of the impulse runs (all must agree, else an error asks for this option).
   std::optional<double> sample_rate_hz;
   identify::IdentifyOptions identify;
+  // Per axis, what to do about a constant load torque T_L (docs/friction-identification.md,
+  // "Constant load torque"); an axis not listed takes identify.friction.load_torque (automatic).
+  std::map<std::string, LoadTorqueSetting> load_torque;
   frf::FrfOptions frf;
   modal::ModalFitOptions modal;
   compensator::CompensatorOptions compensator;  // sample_time_s is set from the sample rate

@@ -7,6 +7,7 @@
 // others, and each failure is one line on stderr naming the run and dataset); 1 with no profile
 // written when no axis could be fitted or the capture cannot be read.
 
+#include <map>
 #include <optional>
 #include <ostream>
 #include <set>
@@ -26,6 +27,8 @@ struct RefitCommand {
   // Fit a delay of the hammer channel against the drive's (docs/modal-fit.md §8a), e.g. for a
   // hammer recorded by an external DAQ; kept only where it earns its BIC gain.
   bool fit_channel_delay = false;
+  // Per axis "auto", "none" or N·m (--load-torque Z=1.55); parsed by run_refit_command.
+  std::map<std::string, std::string> load_torque;
 };
 
 // Never throws: every failure becomes a message on `err` and a non-zero status.

@@ -24,6 +24,9 @@ struct DriveTruth {
   double equivalent_inertia_kgm2 = 0;
   physics::LuGreParameters friction_positive;  // motor side, N·m, rad/s
   physics::LuGreParameters friction_negative;
+  // The table's constant force (net weight of a vertical axis) at the motor through the screw:
+  // the profile's load_torque_Nm (contract sign of T_c).
+  double load_torque_Nm = 0;
 };
 
 // Per feed axis of the definition, in its order.

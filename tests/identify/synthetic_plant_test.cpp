@@ -182,6 +182,21 @@ TEST(SyntheticPlantConstantLoad, EstimatesTheNetWeightAndMeetsTheTargetsOfBothDi
   EXPECT_NE(id.summary.brief_report().find("constant load torque"), std::string::npos);
 }
 
+TEST(SyntheticPlantConstantLoad, FindsANetWeightOfAFifthOfTheCoulombLevel) {
+  // A nearly balanced vertical axis: 0.1 N·m net weight against 0.45 N·m Coulomb friction.
+  SyntheticPlant plant = vertical_plant();
+  plant.load_torque_Nm = 0.1;
+  const auto capture = testing::simulate_synthetic_sweep(plant, SyntheticSweep{});
+  const SweepIdentification id = identify_sweep(capture.run, capture.datasheet);
+  const LoadTorqueEstimate& load = id.friction.load;
+  ASSERT_EQ(load.source, LoadTorqueEstimate::Source::estimated) << load.decision;
+  EXPECT_NEAR(load.load_torque_Nm.value, plant.load_torque_Nm,
+              kCoulombTolerance * plant.positive.coulomb_Nm)
+      << load.decision;
+  expect_direction_within_targets(id.friction.positive, plant.positive);
+  expect_direction_within_targets(id.friction.negative, plant.negative);
+}
+
 TEST(SyntheticPlantConstantLoad, KeepsTheOffsetInTheCoulombLevelsWhenTheEstimateIsSwitchedOff) {
   const auto capture = testing::simulate_synthetic_sweep(vertical_plant(), SyntheticSweep{});
   IdentifyOptions options;

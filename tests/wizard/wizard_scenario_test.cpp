@@ -72,6 +72,7 @@ TEST(WizardScenario, AnswersFileRunIsInterruptedByCtrlCAndResumedToTheProfile) {
                             "connect.host = local\n"
                             "identify.axes = X\n"
                             "identify.machine = \"virtual mill, hall 0\"\n"
+                            "fit.load_torque.X = none\n"
                             "export.spindle_kt = 0.3\n"
                             "export.spindle_inertia = 0.012\n"
                             "monitor.process = part.h5\n";

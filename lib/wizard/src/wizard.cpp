@@ -533,6 +533,27 @@ StepOutcome Wizard::fit_step() {
     out_ << style_.bad("No axis has both a sweep and an impulse test yet: nothing to fit.") << "\n";
     return StepOutcome::kStop;
   }
+  for (const auto& axis : command.axes) {
+    const std::string where = "fit.load_torque." + axis;
+    const std::string load = ask(
+        t_,
+        Prompt{where,
+               "Axis " + axis +
+                   ": constant load torque in N·m at the motor, e.g. the net weight of a vertical "
+                   "axis after its counterbalance (auto: estimated when the sweep shows one; none; "
+                   "or the known value)",
+               "auto",
+               {}},
+        [&](const std::string& text) -> std::string {
+          try {
+            refit::LoadTorqueSetting::parse(text, where);
+          } catch (const Error& e) {
+            return e.what();
+          }
+          return "";
+        });
+    if (load != "auto") command.load_torque[axis] = load;
+  }
   out_ << "Fitting " << join({command.axes.begin(), command.axes.end()}, ", ") << " ...\n"
        << std::flush;
   const int status = refit::run_refit_command(command, out_, out_);

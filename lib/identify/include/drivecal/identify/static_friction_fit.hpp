@@ -36,10 +36,11 @@ struct StaticFrictionOptions {
   LoadTorqueMode load_torque = LoadTorqueMode::automatic;
   // The detection statistic r = |T_0| / T̄ over plateau pairs of equal speed in both directions,
   // T_0 the mean half-sum of their torques (the offset common to both directions) and T̄ the mean
-  // half-difference (the friction): above this, T_L is estimated. 0.2 = the Coulomb levels of
-  // the two directions would differ by more than 2·0.2/(1 ± 0.2) ≈ 35–50 %, which ball-screw
-  // friction does not, while a net weight of a few tenths of the friction already does.
-  double load_detection_ratio = 0.2;
+  // half-difference (the friction): above this, T_L is estimated. 0.1 = the Coulomb levels of
+  // the two directions would differ by more than 1.1/0.9 − 1 ≈ 22 %, which a preloaded ball
+  // screw's friction does not (the test drives: r ≤ 0.04), while the net weight of a vertical
+  // axis whose counterbalance leaves a tenth of the friction already does.
+  double load_detection_ratio = 0.1;
   int min_plateaus = 5;  // per direction: fewer and the direction is not identified
   // Floor on each plateau's standard error, as a fraction of the direction's median |T|, so that
   // the weights reflect model error (position-dependent friction, ripple) rather than only noise.

@@ -244,6 +244,13 @@ Plot stribeck_plot(const AxisReportInput& in) {
   }
   Panel map;
   map.title = "plateau means ± 1σ and the fitted map |T_ss(v)|";
+  if (fit.load.present()) {
+    // (S2): the points and the map are of T − T_L (docs/friction-identification.md).
+    map.title =
+        "plateau means − T_L (" + fmt(fit.load.load_torque_Nm.value) + " N·m, " +
+        (fit.load.source == identify::LoadTorqueEstimate::Source::given ? "given" : "estimated") +
+        ") ± 1σ and the fitted map |T_ss(v)|";
+  }
   map.y_label = "|T| (N·m)";
   map.log_x = true;
   map.legend_position = LegendPosition::bottom_right;

@@ -254,6 +254,35 @@ TEST(AxisForceEstimator, EstimatesASteadyLoadFromTheContractExampleProfile) {
   EXPECT_NEAR(e.back().force_N, r.load_force_N.back(), 1e-4 * r.load_force_N.back());
 }
 
+// A vertical axis: the plant carries its net weight at all times; with the profile's constant
+// load torque (extension load_torque_Nm) the estimate is the process load alone, both ways.
+TEST(AxisForceEstimator, RemovesTheProfilesConstantLoadTorqueFromTheEstimate) {
+  profile::AxisProfile axis = fx::seed_like_axis(kRate);
+  constexpr double kWeightNm = 1.2, kCutNm = 0.5;
+  axis.load_torque_Nm = kWeightNm;
+  for (const double v : {8.0, -8.0}) {
+    const fx::PlantRecord r = fx::simulate_axis(
+        axis, kRate, 6000,
+        constant_velocity(v, [](double t) { return kWeightNm + (t < 0.05 ? 0.0 : kCutNm); }));
+    AxisForceEstimator estimator(axis, kRate);
+    const auto e = run(estimator, r);
+    const double cut_N = kCutNm * estimator.force_per_torque_N_per_Nm();
+    EXPECT_NEAR(e[100].force_N, 0.0, 1e-6 * cut_N) << v;
+    EXPECT_NEAR(e.back().force_N, cut_N, 1e-4 * cut_N) << v;
+    EXPECT_EQ(e.back().constant_load_torque_Nm, kWeightNm);
+    profile::AxisProfile without = axis;
+    without.load_torque_Nm.reset();
+    AxisForceEstimator contract_reader(without, kRate);  // sees the weight as load torque
+    const auto w = run(contract_reader, r);
+    EXPECT_NEAR(w.back().force_N, cut_N + kWeightNm * estimator.force_per_torque_N_per_Nm(),
+                1e-4 * cut_N)
+        << v;
+  }
+  axis.load_torque_Nm = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(where_of([&] { AxisForceEstimator(axis, kRate, {}, "Z"); }),
+            "profile: field 'axes.Z.load_torque_Nm'");
+}
+
 TEST(AxisForceEstimator, SkipsANonFiniteSampleWithoutTouchingItsState) {
   const profile::AxisProfile axis = fx::seed_like_axis(kRate);
   const fx::PlantRecord r = fx::simulate_axis(

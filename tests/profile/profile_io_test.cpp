@@ -77,6 +77,8 @@ Profile full_profile() {
   x.friction_std = physics::LuGreParameters{0.01, 0.02, 0.1, 1e-4, 800.0, 1.7};
   x.friction_negative = physics::LuGreParameters{0.63, 0.85, 1.4, 0.0021, 5000.0, 3.0};
   x.friction_negative_std = physics::LuGreParameters{0.011, 0.021, 0.11, 1.1e-4, 810.0, 1.8};
+  x.load_torque_Nm = 1.556;
+  x.load_torque_std_Nm = 0.0036;
   x.modes.push_back({64.1, 0.061, -2.2e4, 13.7});
   x.modes.push_back({175.3, 0.08, 1.0 / 3.0, -0.1});
   x.damped_pairs.push_back({41.1, 1.03, 7.9e4, 391.0});
@@ -126,6 +128,8 @@ void expect_same(const Profile& a, const Profile& b) {
     expect_same(x.friction_std, y.friction_std);
     expect_same(x.friction_negative, y.friction_negative);
     expect_same(x.friction_negative_std, y.friction_negative_std);
+    EXPECT_EQ(x.load_torque_Nm, y.load_torque_Nm);
+    EXPECT_EQ(x.load_torque_std_Nm, y.load_torque_std_Nm);
     ASSERT_EQ(x.modes.size(), y.modes.size());
     for (std::size_t k = 0; k < x.modes.size(); ++k) {
       EXPECT_EQ(x.modes[k].frequency_hz, y.modes[k].frequency_hz);
@@ -221,11 +225,12 @@ TEST(ProfileWriter, WritesTheContractKeysInTheContractOrderPlusExtensions) {
   EXPECT_EQ(doc["format_version"], 1);
   std::vector<std::string> axis;
   for (const auto& item : doc["axes"]["X"].items()) axis.push_back(item.key());
-  EXPECT_THAT(axis, ::testing::ElementsAre(
-                        "torque_constant_Nm_per_A", "screw_lead_mm", "efficiency", "inertia_kgm2",
-                        "inertia_std_kgm2", "friction", "friction_std", "friction_negative",
-                        "friction_negative_std", "modes", "damped_pairs", "real_poles",
-                        "direct_term", "compensator", "validation", "provenance"));
+  EXPECT_THAT(axis,
+              ::testing::ElementsAre("torque_constant_Nm_per_A", "screw_lead_mm", "efficiency",
+                                     "inertia_kgm2", "inertia_std_kgm2", "friction", "friction_std",
+                                     "friction_negative", "friction_negative_std", "load_torque_Nm",
+                                     "load_torque_std_Nm", "modes", "damped_pairs", "real_poles",
+                                     "direct_term", "compensator", "validation", "provenance"));
   std::vector<std::string> compensator;
   for (const auto& item : doc["axes"]["X"]["compensator"].items()) {
     compensator.push_back(item.key());
@@ -243,8 +248,9 @@ TEST(ProfileWriter, OmitsAbsentOptionalFields) {
   const Profile p = read_profile_file(kExample);
   const nlohmann::ordered_json doc = profile_to_json(p);
   const auto& x = doc["axes"]["X"];
-  for (const char* key : {"inertia_std_kgm2", "friction_std", "friction_negative",
-                          "friction_negative_std", "damped_pairs", "real_poles", "provenance"}) {
+  for (const char* key :
+       {"inertia_std_kgm2", "friction_std", "friction_negative", "friction_negative_std",
+        "load_torque_Nm", "load_torque_std_Nm", "damped_pairs", "real_poles", "provenance"}) {
     EXPECT_FALSE(x.contains(key)) << key;
   }
   EXPECT_FALSE(x["validation"].contains("uncompensated_bandwidth_hz"));

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <tuple>
 
 #include "drivecal/core/error.hpp"
 
@@ -95,6 +96,24 @@ TEST(Profile, ValidationNamesTheFirstViolatedFieldOfAStructBuiltInCode) {
   p.axes["X"].compensator.C = Eigen::MatrixXd::Constant(1, 2, 1.0);
   p.axes["X"].modes.push_back({std::nan(""), 0.05, 1.0, 0.0});
   EXPECT_THROW(p.validate("built"), InputError);
+  p.axes["X"].modes.clear();
+  // The constant load torque (extension): finite, its standard deviation ≥ 0.
+  p.axes["X"].load_torque_Nm = -1.5;  // a load toward the positive end: allowed
+  p.axes["X"].load_torque_std_Nm = 0.01;
+  EXPECT_NO_THROW(p.validate("built"));
+  for (const auto& [field, bad] : {std::pair<const char*, double>{"load_torque_Nm", INFINITY},
+                                   std::pair<const char*, double>{"load_torque_std_Nm", -0.1}}) {
+    AxisProfile& x = p.axes["X"];
+    const auto keep = std::pair{x.load_torque_Nm, x.load_torque_std_Nm};
+    (std::string(field) == "load_torque_Nm" ? x.load_torque_Nm : x.load_torque_std_Nm) = bad;
+    try {
+      p.validate("built");
+      ADD_FAILURE() << field << " accepted";
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(std::string("field 'axes.X.") + field + "'"));
+    }
+    std::tie(x.load_torque_Nm, x.load_torque_std_Nm) = keep;
+  }
 }
 
 }  // namespace

@@ -207,17 +207,6 @@ ordered_json matrix_to_json(const Eigen::MatrixXd& m) {
   return rows;
 }
 
-ordered_json friction_to_json(const physics::LuGreParameters& p) {
-  ordered_json f = ordered_json::object();
-  f["coulomb_Nm"] = p.coulomb_Nm;
-  f["static_Nm"] = p.static_Nm;
-  f["stribeck_velocity_rad_s"] = p.stribeck_velocity_rad_s;
-  f["viscous_Nms_per_rad"] = p.viscous_Nms_per_rad;
-  f["sigma0_Nm_per_rad"] = p.sigma0_Nm_per_rad;
-  f["sigma1_Nms_per_rad"] = p.sigma1_Nms_per_rad;
-  return f;
-}
-
 ordered_json modes_to_json(const std::vector<Mode>& modes) {
   ordered_json out = ordered_json::array();
   for (const Mode& m : modes) {
@@ -337,7 +326,18 @@ Profile read_profile_file(const std::string& file_name, const ReadOptions& optio
                            file_name, options);
 }
 
-nlohmann::ordered_json profile_to_json(const Profile& profile) {
+nlohmann::ordered_json friction_to_json(const physics::LuGreParameters& p) {
+  ordered_json f = ordered_json::object();
+  f["coulomb_Nm"] = p.coulomb_Nm;
+  f["static_Nm"] = p.static_Nm;
+  f["stribeck_velocity_rad_s"] = p.stribeck_velocity_rad_s;
+  f["viscous_Nms_per_rad"] = p.viscous_Nms_per_rad;
+  f["sigma0_Nm_per_rad"] = p.sigma0_Nm_per_rad;
+  f["sigma1_Nms_per_rad"] = p.sigma1_Nms_per_rad;
+  return f;
+}
+
+ordered_json profile_to_json(const Profile& profile) {
   profile.validate("profile");
   ordered_json j = ordered_json::object();
   j["format"] = kFormatName;

@@ -5,19 +5,11 @@
 #include <sstream>
 
 #include "drivecal/physics/drive.hpp"
+#include "drivecal/profile/profile_io.hpp"
 
 namespace drivecal::sim {
 
 namespace {
-
-nlohmann::ordered_json friction_json(const physics::LuGreParameters& p) {
-  return {{"coulomb_Nm", p.coulomb_Nm},
-          {"static_Nm", p.static_Nm},
-          {"stribeck_velocity_rad_s", p.stribeck_velocity_rad_s},
-          {"viscous_Nms_per_rad", p.viscous_Nms_per_rad},
-          {"sigma0_Nm_per_rad", p.sigma0_Nm_per_rad},
-          {"sigma1_Nms_per_rad", p.sigma1_Nms_per_rad}};
-}
 
 // The name padded to `width` characters on a terminal (UTF-8: one column per code point).
 std::string padded(const std::string& name, std::size_t width) {
@@ -97,8 +89,8 @@ nlohmann::ordered_json to_json(const std::vector<DriveTruth>& truth) {
                     {"screw_lead_mm", t.screw_lead_mm},
                     {"efficiency", t.efficiency},
                     {"inertia_kgm2", t.equivalent_inertia_kgm2},
-                    {"friction", friction_json(t.friction_positive)},
-                    {"friction_negative", friction_json(t.friction_negative)},
+                    {"friction", profile::friction_to_json(t.friction_positive)},
+                    {"friction_negative", profile::friction_to_json(t.friction_negative)},
                     {"load_torque_Nm", t.load_torque_Nm}};
   }
   return {{"format", "virtual-tnc-truth"}, {"format_version", 1}, {"axes", axes}};

@@ -8,6 +8,7 @@
 #include "drivecal/core/error.hpp"
 #include "drivecal/core/json_fields.hpp"
 #include "drivecal/physics/drive.hpp"
+#include "drivecal/profile/profile_io.hpp"
 #include "drivecal/sim/axis_model.hpp"
 #include "drivecal/sim/random_source.hpp"
 
@@ -78,14 +79,6 @@ class Reader {
 
 // --- writing -------------------------------------------------------------------------------
 
-json lugre_json(const physics::LuGreParameters& p) {
-  return {{"coulomb_Nm", p.coulomb_Nm},
-          {"static_Nm", p.static_Nm},
-          {"stribeck_velocity_rad_s", p.stribeck_velocity_rad_s},
-          {"viscous_Nms_per_rad", p.viscous_Nms_per_rad},
-          {"sigma0_Nm_per_rad", p.sigma0_Nm_per_rad},
-          {"sigma1_Nms_per_rad", p.sigma1_Nms_per_rad}};
-}
 json motor_json(const MotorDefinition& m) {
   return {{"torque_constant_Nm_per_A", m.torque_constant_Nm_per_A},
           {"resistance_ohm", m.resistance_ohm},
@@ -130,7 +123,7 @@ json axis_json(const AxisDefinition& a) {
                     {"base_mass_kg", a.structure.base_mass_kg},
                     {"mount_stiffness_N_per_m", a.structure.mount_stiffness_N_per_m},
                     {"mount_damping_Ns_per_m", a.structure.mount_damping_Ns_per_m}};
-  j["friction"] = lugre_json(a.friction.positive);
+  j["friction"] = json(profile::friction_to_json(a.friction.positive));
   if (a.friction.direction_dependent()) {
     const auto& n = a.friction.negative;
     j["friction_negative"] = {{"coulomb_Nm", n.coulomb_Nm},
@@ -531,7 +524,7 @@ json to_json(const MachineDefinition& d) {
   const auto& s = d.spindle;
   j["spindle"] = {{"motor", motor_json(s.motor)},
                   {"inertia_kgm2", s.inertia_kgm2},
-                  {"friction", lugre_json(s.friction)},
+                  {"friction", json(profile::friction_to_json(s.friction))},
                   {"encoder", {{"counts_per_rev", s.encoder.counts_per_rev}}},
                   {"current_sensor", current_sensor_json(s.current_sensor)},
                   {"current_controller", current_controller_json(s.current_controller)},

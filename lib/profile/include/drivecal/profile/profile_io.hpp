@@ -27,6 +27,10 @@ Profile parse_profile(const std::string& text, const std::string& source,
 // From a file: IoError when it cannot be read, InputError when it is not a valid profile.
 Profile read_profile_file(const std::string& file_name, const ReadOptions& options = {});
 
+// A LuGre parameter set with the contract's `friction` keys, in their order (also virtual-tnc's
+// machine file and truth table use them).
+nlohmann::ordered_json friction_to_json(const physics::LuGreParameters& p);
+
 // The document, keys in the contract's order. Validates first (InputError, source "profile").
 nlohmann::ordered_json profile_to_json(const Profile& profile);
 // Indented JSON text ending in a newline; numbers written so that they read back bit-exact.

@@ -7,9 +7,11 @@
 #include <functional>
 #include <iostream>
 #include <random>
+#include <vector>
 
 #include "drivecal/compensator/bandwidth.hpp"
 #include "drivecal/compensator/compensator_design.hpp"
+#include "drivecal/compensator/frequency_response.hpp"
 #include "drivecal/core/error.hpp"
 #include "test_models.hpp"
 
@@ -93,12 +95,16 @@ TEST(MeasuredValidation, RemovesTheExponentialWindowWithTheFit) {
   const frf::FrfData windowed = measure(
       seed_like, 1000.0, [](double) { return 0.99; }, 10, 0.2);
   const modal::ModalModel fit = testing::seed_like_model();
-  const MeasuredValidation a = validate_on_measured_frf(r.compensator, plain, fit);
-  const MeasuredValidation b = validate_on_measured_frf(r.compensator, windowed, fit);
+  // measure() draws the noise of every line independently, also for τ > 0 (a real windowed record
+  // correlates it, V3): both checks count the lines as independent, so that they average alike.
+  MeasuredValidationOptions independent;
+  independent.correlated_lines = false;
+  const MeasuredValidation a = validate_on_measured_frf(r.compensator, plain, fit, independent);
+  const MeasuredValidation b = validate_on_measured_frf(r.compensator, windowed, fit, independent);
   EXPECT_NEAR(b.bandwidth_hz, a.bandwidth_hz, 1.0);
   // Without the correction the window's extra damping (5 1/s) flattens the 40 Hz peak of H1 and
   // the compensated response sags below the band there.
-  MeasuredValidationOptions raw;
+  MeasuredValidationOptions raw = independent;
   raw.correct_exponential_window = false;
   const MeasuredValidation c = validate_on_measured_frf(r.compensator, windowed, fit, raw);
   EXPECT_LT(c.bandwidth_hz, 60.0) << c.brief_report();
@@ -127,6 +133,66 @@ TEST(MeasuredValidation, RemovesTheFitsChannelDelayFromH1) {
   MeasuredValidationOptions bad;
   bad.channel_delay_s = std::nan("");
   EXPECT_THROW(validate_on_measured_frf(r.compensator, delayed, fit, bad), InputError);
+}
+
+// (V3): the noise of an exponentially windowed record correlates neighbouring lines
+// (docs/modal-fit.md eq. E3). White output noise windowed by e^{−t/τ} and transformed on 1 Hz lines
+// (τ = 0.2 s: κ ≈ 5) gives H1 = G(s_w)·(1 + n_k) with that correlation; the error the check reports
+// for its averaged points must then describe their actual scatter about the true response, which it
+// understates by ≈ √κ when the lines count as independent.
+TEST(MeasuredValidation, CountsTheWindowsLineCorrelationInTheError) {
+  constexpr double kTau_s = 0.2, kRate_hz = 4000.0;
+  constexpr std::size_t kSamples = 4000, kAverages = 10;  // 1 s record: 1 Hz lines
+  // γ² 0.98 (e = 3.2 %), and 0.999 below 30 Hz so that the check can start at its first lines.
+  const auto coherence = [](double f) { return f < 30.0 ? 0.999 : 0.98; };
+  std::mt19937_64 random(11);
+  std::normal_distribution<double> normal;
+  std::vector<std::complex<double>> x(kSamples);
+  double energy = 0.0;  // Σ w² per sample variance of each component
+  for (std::size_t n = 0; n < kSamples; ++n) {
+    const double w = std::exp(-static_cast<double>(n) / kRate_hz / kTau_s);
+    x[n] = w * std::complex<double>(normal(random), normal(random));
+    energy += w * w;
+  }
+  frf::FrfData d;
+  d.averages = kAverages;
+  d.exponential_window_tau_s = kTau_s;
+  for (std::size_t k = 1; k <= 600; ++k) {
+    std::complex<double> noise = 0.0;
+    for (std::size_t n = 0; n < kSamples; ++n) {
+      noise += x[n] * std::polar(1.0, -kTwoPi * static_cast<double>(k * n) / kSamples);
+    }
+    const double f = static_cast<double>(k);
+    const double g2 = coherence(f);
+    const double e = std::sqrt((1.0 - g2) / (2.0 * kAverages * g2));  // (V2)
+    noise *= e / std::sqrt(energy);  // each component of relative std e, as (V2) says
+    d.frequency_hz.push_back(f);
+    d.h1.push_back(seed_like({1.0 / kTau_s, kTwoPi * f}) * (1.0 + noise));
+    d.h2.push_back(d.h1.back());
+    d.coherence.push_back(g2);
+  }
+  const CompensatorResult& r = design();
+  const TransferEvaluator c(r.compensator);
+  const modal::ModalModel fit = testing::seed_like_model();
+  const auto scatter = [&](const MeasuredValidationOptions& o) {
+    const MeasuredValidation v = validate_on_measured_frf(r.compensator, d, fit, o);
+    double sum = 0.0;
+    for (std::size_t i = 0; i < v.frequency_hz.size(); ++i) {
+      const double f = v.frequency_hz[i];
+      const double truth = std::abs(c.frequency_response(f) * fit.evaluate(f));
+      sum += std::pow((v.magnitude[i] / truth - 1.0) / v.relative_error[i], 2);
+    }
+    EXPECT_GT(v.frequency_hz.size(), 300u) << v.brief_report();
+    return std::sqrt(sum / static_cast<double>(v.frequency_hz.size()));
+  };
+  MeasuredValidationOptions independent;
+  independent.correlated_lines = false;
+  const double correlated_rms = scatter({}), independent_rms = scatter(independent);
+  std::cout << "[ measured ] RMS of (|R|/|C·G| − 1)/ε: " << correlated_rms << " with (V3), "
+            << independent_rms << " with the lines counted as independent\n";
+  EXPECT_GT(correlated_rms, 0.6);
+  EXPECT_LT(correlated_rms, 1.4);
+  EXPECT_GT(independent_rms, 1.6);
 }
 
 TEST(MeasuredValidation, StopsWhereTheCoherenceIsLost) {
@@ -176,6 +242,17 @@ TEST(MeasuredValidation, OptionsNameTheViolatedField) {
   o = {};
   o.min_lines = 0;
   EXPECT_THROW(o.validate(), InputError);
+  o = {};
+  o.significance = -1.0;
+  EXPECT_THROW(o.validate(), InputError);
+  CompensatorOptions c;
+  c.measured_tuning_significance = std::nan("");
+  try {
+    c.validate();
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where(), "CompensatorOptions.measured_tuning_significance");
+  }
 }
 
 // With the measured FRF the tuning maximises min(bandwidth on the fit, on the measured FRF): on a

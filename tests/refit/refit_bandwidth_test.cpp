@@ -121,10 +121,10 @@ void expect_bandwidth_targets(const AxisRefit& a, const compensator::FrfFunction
   // virtual-tnc's X it is claimed up to the fit's band, 331-344 Hz, where the machine gets
   // 303-322).
   // Strictly (±10 % on the true FRF) it is reported; asserted at the measured check's resolution.
-  // The force channel's anti-alias lag on virtual-tnc (H1 leads by 2–7° over 100–300 Hz) is not
-  // the cause: the check is on |C·H1| = |C|·|H1|, the fit carries the lead in its residues with |G|
-  // right to second order, and the channel delay the fit can estimate is not significant here
-  // (docs/modal-fit.md §8a; seed 3 still claims 336 Hz against 302 Hz true, +11 %).
+  // (Before the check counted the correlation of the FRF's lines in its error, V3 of
+  // docs/compensator.md §7a, virtual-tnc seed 3 claimed 336 Hz against 302 Hz true, +11 %: the
+  // check's understated error passed H1's noise for verification up to 300 Hz. Now the claim is
+  // the data's coherent end there, 266 Hz, against 314 Hz true.)
   ASSERT_TRUE(a.compensator->measured) << name;
   if (b.verified_hz() > 1.10 * b.true_hz + 1.0) {
     std::cout << "[ measured ] " << name << ": strictly over-claimed: " << b.verified_hz()
@@ -147,9 +147,11 @@ TEST(RefitBandwidth, ReachesTwoHundredFiftyHertzOnTheIndependentPlantsTrueFrfOnX
 }
 
 TEST(RefitBandwidth, ReachesTwoHundredFiftyHertzOnTheIndependentPlantsTrueFrfOnY) {
-  // NOT the 250 Hz: 244.6 Hz on the true FRF with the design tuned against the measured
-  // FRF (257 Hz without that, docs/refit.md "Known limits"); this guards the figure reached.
-  expect_bandwidth_targets(axis_result("Y"), truth_of(fixture().plant_y), "independent Y", 240.0);
+  // Y's last mode lies below 250 Hz and its |G| falls to 0.05 there: the noise limit leaves a thin
+  // margin (254 Hz with the exact model, docs/compensator.md §10). The measured FRF limits the
+  // tuning only where it shows a violation beyond its own (line-correlated) error (§7a); when its
+  // noise alone could (244.6 Hz here before) it cost the target.
+  expect_bandwidth_targets(axis_result("Y"), truth_of(fixture().plant_y), "independent Y");
 }
 
 // Two more drives of the same structure (drive_plant.hpp): a stiffer nut under a lighter table

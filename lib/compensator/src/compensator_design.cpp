@@ -209,6 +209,9 @@ void CompensatorOptions::validate() const {
   if (!(design_margin < measured.tolerance)) {
     throw InputError("must be below measured.tolerance", "CompensatorOptions.design_margin");
   }
+  if (!(measured_tuning_significance >= 0.0) || !std::isfinite(measured_tuning_significance)) {
+    throw InputError("must be finite and ≥ 0", "CompensatorOptions.measured_tuning_significance");
+  }
   dare.validate();
 }
 
@@ -281,6 +284,7 @@ CompensatorResult design(const modal::ModalModel& model, double noise_psd_Nm2_pe
     if (options.tune_on_measured) {
       MeasuredValidationOptions tight = options.measured;
       tight.tolerance = options.measured.tolerance - options.design_margin;
+      tight.significance = options.measured_tuning_significance;
       tuning_check.emplace(*measured, model, nyquist_hz, tight);
     }
   }

@@ -39,6 +39,9 @@ void MeasuredValidationOptions::validate() const {
   if (!(max_relative_error > 0.0) || !std::isfinite(max_relative_error)) {
     throw InputError("must be positive and finite", "MeasuredValidationOptions.max_relative_error");
   }
+  if (!(significance >= 0.0) || !std::isfinite(significance)) {
+    throw InputError("must be finite and ≥ 0", "MeasuredValidationOptions.significance");
+  }
   if (!std::isfinite(channel_delay_s)) {
     throw InputError("must be finite", "MeasuredValidationOptions.channel_delay_s");
   }
@@ -98,12 +101,52 @@ MeasuredFrfCheck::MeasuredFrfCheck(const frf::FrfData& measured, const modal::Mo
   // max_smoothing_relative_width, until its own error is ≤ √2·max_relative_error (then the whole
   // window's is about max_relative_error or less). A point is reliable when both sides get there:
   // data on one side only (the coherence lost above it) do not verify it.
+  //
+  // The error of a window's weighted mean counts the correlation of its lines (V3): the exponential
+  // window correlates the noise of lines m apart by Re ρ_m = 1/(1 + (π τ m Δf)²) (docs/modal-fit.md
+  // eq. E3), so with the weights w_j = 1/e_j² and s_j = √w_j = 1/e_j
+  //   ε² = Q / (Σ_j w_j)²,   Q = Σ_j Σ_l s_j s_l Re ρ_{j−l},   W = 1/ε² = (Σ w)² / Q
+  // (W = Σ w for independent lines). Counting the lines as independent understated ε by up to
+  // √κ (κ = 4.6 on the independent plant's impulse FRF: 1.22 Hz lines, τ = 0.178 s).
   const std::size_t m = frequency_hz_.size();
+  const double tau_data = measured.exponential_window_tau_s > 0 && options.correlated_lines
+                              ? measured.exponential_window_tau_s
+                              : 0.0;
+  std::vector<double> root_weight(m);
+  for (std::size_t k = 0; k < m; ++k) root_weight[k] = std::sqrt(weight_[k]);
+  const auto correlation = [&](std::size_t j, std::size_t l) {
+    if (j == l) return 1.0;
+    if (tau_data <= 0.0) return 0.0;
+    const double x = std::numbers::pi * tau_data * (frequency_hz_[j] - frequency_hz_[l]);
+    return 1.0 / (1.0 + x * x);
+  };
+  // s_k Σ_{l ∈ [a, b]} s_l Re ρ_{kl}, k outside [a, b].
+  const auto cross = [&](std::size_t k, std::size_t a, std::size_t b) {
+    double q = 0.0;
+    if (tau_data > 0.0) {
+      for (std::size_t l = a; l <= b; ++l) q += root_weight[l] * correlation(k, l);
+    }
+    return root_weight[k] * q;
+  };
+  const auto quadratic = [&](std::size_t a, std::size_t b) {
+    double q = 0.0;
+    for (std::size_t j = a; j <= b; ++j) {
+      q += weight_[j];
+      if (j > a) q += 2.0 * cross(j, a, j - 1);
+    }
+    return q;
+  };
   std::vector<double> cumulative(m + 1, 0.0);  // Σ weight_[0 … k−1]
   for (std::size_t k = 0; k < m; ++k) cumulative[k + 1] = cumulative[k] + weight_[k];
   const auto sum = [&](std::size_t a, std::size_t b) { return cumulative[b + 1] - cumulative[a]; };
+  // The effective weight W = 1/ε² of [a, b] from its Q.
+  const auto effective = [&](std::size_t a, std::size_t b, double q) {
+    const double s = sum(a, b);
+    return q > 0.0 ? s * s / q : 0.0;
+  };
   const double w = options.smoothing_relative_width, w_max = options.max_smoothing_relative_width;
   const double side_weight = 1.0 / (2.0 * options.max_relative_error * options.max_relative_error);
+  const double total_weight = 1.0 / (options.max_relative_error * options.max_relative_error);
   const std::size_t half = (options.min_lines - 1) / 2;
   lo_.resize(m);
   hi_.resize(m);
@@ -114,28 +157,47 @@ MeasuredFrfCheck::MeasuredFrfCheck(const frf::FrfData& measured, const modal::Mo
     std::size_t a = i, b = i;
     while (a > 0 && (frequency_hz_[a - 1] >= f / (1.0 + w) || i - a < half)) --a;
     while (b + 1 < m && (frequency_hz_[b + 1] <= f * (1.0 + w) || b - i < half)) ++b;
-    while (sum(a, i) < side_weight && a > 0 && frequency_hz_[a - 1] >= f / (1.0 + w_max)) --a;
-    while (sum(i, b) < side_weight && b + 1 < m && frequency_hz_[b + 1] <= f * (1.0 + w_max)) ++b;
+    double q_left = quadratic(a, i), q_right = quadratic(i, b), q_all = quadratic(a, b);
+    // One more line on the left (right): Q of that side and of the whole window grow by its weight
+    // and twice its correlated products with the lines already in them.
+    const auto extend_left = [&] {
+      --a;
+      q_left += weight_[a] + 2.0 * cross(a, a + 1, i);
+      q_all += weight_[a] + 2.0 * cross(a, a + 1, b);
+    };
+    const auto extend_right = [&] {
+      ++b;
+      q_right += weight_[b] + 2.0 * cross(b, i, b - 1);
+      q_all += weight_[b] + 2.0 * cross(b, a, b - 1);
+    };
+    while (effective(a, i, q_left) < side_weight && a > 0 &&
+           frequency_hz_[a - 1] >= f / (1.0 + w_max)) {
+      extend_left();
+    }
+    while (effective(i, b, q_right) < side_weight && b + 1 < m &&
+           frequency_hz_[b + 1] <= f * (1.0 + w_max)) {
+      extend_right();
+    }
     // Then both sides together, the lighter one first, until the whole window reaches its error:
     // two sides each just short of √2·max_relative_error (the lines of an anti-resonance on both
     // sides) still make a reliable point when their neighbours within w_max carry the rest.
-    const double total_weight = 1.0 / (options.max_relative_error * options.max_relative_error);
-    while (sum(a, b) < total_weight) {
+    while (effective(a, b, q_all) < total_weight) {
       const bool can_a = a > 0 && frequency_hz_[a - 1] >= f / (1.0 + w_max);
       const bool can_b = b + 1 < m && frequency_hz_[b + 1] <= f * (1.0 + w_max);
       if (!can_a && !can_b) break;
-      if (can_a && (!can_b || sum(a, i) <= sum(i, b))) {
-        --a;
+      if (can_a && (!can_b || effective(a, i, q_left) <= effective(i, b, q_right))) {
+        extend_left();
       } else {
-        ++b;
+        extend_right();
       }
     }
     lo_[i] = a;
     hi_[i] = b;
     // A side that reaches the end of the data (the FRF's lowest or highest line) has nothing more
     // to borrow: it counts as supported, the whole window's error decides.
-    supported[i] = (sum(a, i) >= side_weight || a == 0) && (sum(i, b) >= side_weight || b + 1 == m);
-    const double total = sum(a, b);
+    supported[i] = (effective(a, i, q_left) >= side_weight || a == 0) &&
+                   (effective(i, b, q_right) >= side_weight || b + 1 == m);
+    const double total = effective(a, b, q_all);
     error_[i] = total > 0.0 ? 1.0 / std::sqrt(total) : std::numeric_limits<double>::infinity();
   }
   // The check starts at the first reliable point, if it lies at or below max_start_hz, and ends
@@ -182,12 +244,14 @@ MeasuredValidation MeasuredFrfCheck::check(const DiscreteStateSpace& compensator
     }
     const double magnitude = std::abs(sum / weights);
     const double f = frequency_hz_[i];
-    const double deviation = std::abs(magnitude - 1.0);  // NaN: outside
+    // Beyond the band by more than z·ε counts (z = 0: any excursion); NaN: outside.
+    const double raw_deviation = std::abs(magnitude - 1.0);
+    const double deviation = raw_deviation - options_.significance * error_[i];
     ++v.lines_checked;
     v.frequency_hz.push_back(f);
     v.magnitude.push_back(magnitude);
     v.relative_error.push_back(error_[i]);
-    v.worst_deviation = std::max(v.worst_deviation, deviation);
+    v.worst_deviation = std::max(v.worst_deviation, raw_deviation);
     if (!(deviation <= options_.tolerance)) {
       if (!v.left_band) {
         v.left_band = true;

@@ -63,6 +63,10 @@ struct CompensatorOptions {
   // measured FRF where |C·H1| leaves the band at a reliable point), both with the design margin.
   MeasuredValidationOptions measured;
   bool tune_on_measured = true;
+  // z of the tuning's check (MeasuredValidationOptions::significance): the measured FRF limits a
+  // design point where |C·H1| leaves the tuning's band by more than z standard errors of the
+  // averaged data, not where its own noise alone carries it out.
+  double measured_tuning_significance = 1.0;
   DareOptions dare;
   void validate() const;  // InputError naming the field
 };

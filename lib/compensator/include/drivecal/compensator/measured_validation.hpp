@@ -15,7 +15,12 @@
 //   e_k = sqrt((1 − γ_k²) / (2 n_d γ_k²))                                                    (V2)
 //
 // and ρ is averaged over a window of lines around each line, weighted by 1/e_k², which gives R_k
-// and its error ε_k = (Σ 1/e_j²)^(−1/2). Each side of the window starts at the relative half-width
+// and its error, with the correlation c_m = 1/(1 + (π τ m Δf)²) that the exponential window puts
+// between lines m apart (docs/modal-fit.md eq. E3):
+//
+//   ε_k² = Σ_j Σ_l c_{j−l}/(e_j e_l) / (Σ_j 1/e_j²)²                                          (V3)
+//
+// (= 1/Σ 1/e_j² for independent lines). Each side of the window starts at the relative half-width
 // w (at least `min_lines` lines in all) and widens, up to w_max, until it alone carries an error
 // ≤ √2·max_relative_error, and then both sides together (the lighter first, still within w_max)
 // until the whole window's error is ≤ max_relative_error: a few lines of low coherence (an
@@ -24,9 +29,9 @@
 // more to borrow and counts as supported).
 // Scanning up from the lowest line, a point is reliable while both sides reach their error and
 // ε_k ≤ max_relative_error; the measured bandwidth is the frequency where |R| first leaves
-// 1 ± tolerance (interpolated between the two lines), and the scan stops at the first unreliable
-// point (reliable_max_hz, the coherence-limited upper end: beyond it the data cannot confirm a
-// ±10 % band).
+// 1 ± tolerance by more than significance·ε_k (interpolated between the two lines), and the scan
+// stops at the first unreliable point (reliable_max_hz, the coherence-limited upper end: beyond
+// it the data cannot confirm a ±10 % band).
 
 #include <complex>
 #include <cstddef>
@@ -43,8 +48,9 @@ struct MeasuredValidationOptions {
   double tolerance = 0.10;  // the contract's ±10 %, in (0, 1)
   // w: relative half-width of the averaging window, f/(1 + w) … f·(1 + w), in [0, 0.5].
   double smoothing_relative_width = 0.03;
-  // w_max: how far each side of the window may widen to reach its error, in [w, 0.5].
-  double max_smoothing_relative_width = 0.1;
+  // w_max: how far each side of the window may widen to reach its error, in [w, 0.5] (±15 %: with
+  // the lines' correlation (V3) a point needs more of them than independent lines would).
+  double max_smoothing_relative_width = 0.15;
   std::size_t min_lines = 3;  // lines averaged at least (odd counts centre on the line), ≥ 1
   // A point is reliable while the error ε of its averaged ratio is at most this (1σ, relative):
   // 0.025 puts the band's edge 4σ from a correct response, so noise alone rarely fails a point.
@@ -56,6 +62,14 @@ struct MeasuredValidationOptions {
   double max_start_hz = 10.0;
   // Correct the data for the exponential window with the fit (V1); false: ρ = C·H1.
   bool correct_exponential_window = true;
+  // Count the correlation the exponential window puts between neighbouring lines in the error ε
+  // of a window's mean (V3); false: the lines count as independent (ε too small by up to √κ).
+  bool correlated_lines = true;
+  // z, ≥ 0: a point counts as outside the band only when |R| leaves 1 ± tolerance by more than
+  // z·ε, i.e. when the data show it by z standard errors (1: by one, so at most ±12.5 % on |R| at
+  // a reliable point); 0: any excursion of the averaged ratio, its noise included. The tuning uses
+  // CompensatorOptions::measured_tuning_significance.
+  double significance = 1.0;
   // τ_d, s: the measurement channel's delay the modal fit removed
   // (ModalFitSummary::channel_delay_s, docs/modal-fit.md §8a), removed from H1 in the same way,
   // H1_k·e^{s_k τ_d} with s_k = σ_w + jω_k (V1'), so that the check measures the same delay-free G

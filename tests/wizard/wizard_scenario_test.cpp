@@ -351,6 +351,11 @@ TEST(WizardScenario, InteractiveWizardInATerminalCommissionsX) {
   tmux.keys("Enter");
   ASSERT_TRUE(step("Directory for the report plots (default m-report):", 30));
   tmux.keys("Enter");
+  ASSERT_TRUE(step("Axis X: constant load torque in N·m", 30));
+  tmux.type("heavy");  // not an answer: said why, and asked again
+  tmux.keys("Enter");
+  ASSERT_TRUE(step("is not auto, none or a torque in N·m", 30));
+  tmux.keys("Enter");  // auto
   ASSERT_TRUE(step("Compensated bandwidth against the 250 Hz target", 600));
   ASSERT_TRUE(step("Accept the fit", 60));
   tmux.keys("Enter");

@@ -150,8 +150,11 @@ MeasuredFrfCheck::MeasuredFrfCheck(const frf::FrfData& measured, const modal::Mo
   const std::size_t half = (options.min_lines - 1) / 2;
   lo_.resize(m);
   hi_.resize(m);
-  error_.resize(m);
-  std::vector<bool> supported(m);
+  error_.assign(m, std::numeric_limits<double>::infinity());
+  std::vector<bool> supported(m, false);
+  // Only the lines up to the end of the checked range are needed (below): the scan stops at the
+  // first unreliable point after a reliable start, or when no start is found by max_start_hz.
+  bool started = false;
   for (std::size_t i = 0; i < m; ++i) {
     const double f = frequency_hz_[i];
     std::size_t a = i, b = i;
@@ -199,6 +202,9 @@ MeasuredFrfCheck::MeasuredFrfCheck(const frf::FrfData& measured, const modal::Mo
                    (effective(i, b, q_right) >= side_weight || b + 1 == m);
     const double total = effective(a, b, q_all);
     error_[i] = total > 0.0 ? 1.0 / std::sqrt(total) : std::numeric_limits<double>::infinity();
+    const bool ok = supported[i] && error_[i] <= options.max_relative_error;
+    if (started ? !ok : (!ok && f > options.max_start_hz)) break;
+    started = started || ok;
   }
   // The check starts at the first reliable point, if it lies at or below max_start_hz, and ends
   // before the first unreliable one after it.

@@ -198,7 +198,7 @@ TEST(MeasuredValidation, CountsTheWindowsLineCorrelationInTheError) {
 TEST(MeasuredValidation, StopsWhereTheCoherenceIsLost) {
   const CompensatorResult& r = design();
   const frf::FrfData d =
-      measure(seed_like, 1000.0, [](double f) { return f <= 200.0 ? 0.99 : 0.3; });
+      measure(seed_like, 1000.0, [](double f) { return f <= 200.0 ? 0.99 : 0.05; });
   const MeasuredValidation v =
       validate_on_measured_frf(r.compensator, d, testing::seed_like_model());
   EXPECT_FALSE(v.left_band) << v.brief_report();

@@ -53,8 +53,11 @@ struct MeasuredValidationOptions {
   double max_smoothing_relative_width = 0.15;
   std::size_t min_lines = 3;  // lines averaged at least (odd counts centre on the line), ≥ 1
   // A point is reliable while the error ε of its averaged ratio is at most this (1σ, relative):
-  // 0.025 puts the band's edge 4σ from a correct response, so noise alone rarely fails a point.
-  double max_relative_error = 0.025;
+  // 0.05 puts the band's edge 2σ from a correct response, 3σ with significance 1, so noise alone
+  // rarely fails a point. (With the lines counted as independent, the first version's 0.025 was
+  // about this in truth; at 0.025 with (V3) virtual-tnc's Y and Z lose reliability at their first
+  // anti-resonance, 37–87 Hz.)
+  double max_relative_error = 0.05;
   // The check starts at the first reliable line if that lies at or below this frequency, else
   // nothing is verified. The lowest lines of a short record (a 1 s window of a traversing axis)
   // can be unreliable; below ~10 Hz the compensated response is held at 1 by construction
@@ -66,7 +69,7 @@ struct MeasuredValidationOptions {
   // of a window's mean (V3); false: the lines count as independent (ε too small by up to √κ).
   bool correlated_lines = true;
   // z, ≥ 0: a point counts as outside the band only when |R| leaves 1 ± tolerance by more than
-  // z·ε, i.e. when the data show it by z standard errors (1: by one, so at most ±12.5 % on |R| at
+  // z·ε, i.e. when the data show it by z standard errors (1: by one, so at most ±15 % on |R| at
   // a reliable point); 0: any excursion of the averaged ratio, its noise included. The tuning uses
   // CompensatorOptions::measured_tuning_significance.
   double significance = 1.0;

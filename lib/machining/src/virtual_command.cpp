@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "drivecal/core/error.hpp"
+#include "drivecal/core/number_text.hpp"
 #include "drivecal/cutting/material.hpp"
 #include "drivecal/cutting/tool.hpp"
 #include "drivecal/machining/machining_report.hpp"
@@ -55,19 +56,14 @@ workpiece::Stock parse_stock_mm(const std::string& text, const std::string& wher
   std::vector<double> v;
   std::stringstream in(text);
   for (std::string item; std::getline(in, item, ',');) {
-    std::size_t used = 0;
-    double value = 0.0;
-    try {
-      value = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    while (used < item.size() && (item[used] == ' ' || item[used] == '\t')) ++used;
-    if (used == 0 || used != item.size() || !std::isfinite(value)) {
+    std::string number = item;  // spaces after a number are allowed ("0, 0, -30")
+    while (!number.empty() && (number.back() == ' ' || number.back() == '\t')) number.pop_back();
+    const std::optional<double> value = parse_finite_number(number);
+    if (!value) {
       throw InputError("found '" + item + "', expected a number in mm", where,
                        "give the stock as X0,Y0,Z0,X1,Y1,Z1, e.g. 0,0,-30,120,60,0");
     }
-    v.push_back(value);
+    v.push_back(*value);
   }
   if (v.size() != 6 || (!text.empty() && text.back() == ',')) {
     throw InputError("expected 6 numbers X0,Y0,Z0,X1,Y1,Z1 (mm), found " + std::to_string(v.size()),

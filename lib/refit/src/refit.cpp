@@ -12,6 +12,7 @@
 #include "drivecal/capture/format.hpp"
 #include "drivecal/compensator/profile_terms.hpp"
 #include "drivecal/core/error.hpp"
+#include "drivecal/core/number_text.hpp"
 #include "drivecal/core/version.hpp"
 #include "drivecal/profile/profile_io.hpp"
 #include "drivecal/provenance/provenance.hpp"
@@ -230,19 +231,13 @@ LoadTorqueSetting LoadTorqueSetting::parse(const std::string& text, const std::s
     s.mode = identify::LoadTorqueMode::none;
     return s;
   }
-  std::size_t used = 0;
-  double value = 0.0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(value)) {
+  const std::optional<double> value = parse_finite_number(text);
+  if (!value) {
     throw InputError("'" + text + "' is not auto, none or a torque in N·m", where,
                      "e.g. Z=auto, Z=none or Z=1.55 (N·m at the motor, positive when the load "
                      "pushes toward the axis's negative end)");
   }
-  s.known_Nm = value;
+  s.known_Nm = *value;
   return s;
 }
 

@@ -9,6 +9,7 @@
 
 #include "drivecal/core/error.hpp"
 #include "drivecal/core/json_fields.hpp"
+#include "drivecal/core/number_text.hpp"
 #include "drivecal/sim/cutting_job.hpp"
 #include "log.hpp"
 
@@ -37,12 +38,9 @@ std::string_view trim(std::string_view s) {
 }
 
 double parse_double(const std::string& text, const std::string& key) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v)) {
-    throw InputError("'" + text + "' is not a number", key);
-  }
-  return v;
+  const std::optional<double> v = parse_finite_number(text);
+  if (!v) throw InputError("'" + text + "' is not a number", key);
+  return *v;
 }
 
 bool parse_flag(const std::string& text, const std::string& key) {

@@ -19,6 +19,7 @@
 #include "drivecal/capture/capture_writer.hpp"
 #include "drivecal/capture/run_kind.hpp"
 #include "drivecal/core/error.hpp"
+#include "drivecal/core/number_text.hpp"
 #include "drivecal/frf/frf_estimator.hpp"
 #include "drivecal/lsv2client/client.hpp"
 #include "drivecal/profile/profile_io.hpp"
@@ -57,13 +58,6 @@ std::string number_text(double v) {
   char text[64];
   std::snprintf(text, sizeof text, "%.6g", v);
   return text;
-}
-
-std::optional<double> parse_number(const std::string& s) {
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (end == s.c_str() || *end != '\0' || !std::isfinite(v)) return std::nullopt;
-  return v;
 }
 
 bool is_axis_letter(const std::string& a) { return a.size() == 1 && a[0] >= 'A' && a[0] <= 'Z'; }
@@ -111,13 +105,13 @@ ControlInfo probe_control(const acquire::ControlTarget& target, std::ostream& ou
   for (const auto& axis : info.axes) {
     for (const char* field : kFields) {
       if (auto text = machine_parameter(control, acquire::datasheet_parameter_name(axis, field))) {
-        if (auto value = parse_number(*text)) info.datasheet[axis][field] = *value;
+        if (auto value = parse_finite_number(*text)) info.datasheet[axis][field] = *value;
       }
     }
     const auto hi = machine_parameter(control, "910." + std::to_string(index));
     const auto lo = machine_parameter(control, "920." + std::to_string(index));
     if (hi && lo) {
-      const auto h = parse_number(*hi), l = parse_number(*lo);
+      const auto h = parse_finite_number(*hi), l = parse_finite_number(*lo);
       if (h && l) info.travel_mm[axis] = {*l, *h};
     }
     ++index;
@@ -297,7 +291,7 @@ StepOutcome Wizard::datasheet_step(const ControlInfo& info, const std::string& m
                      def,
                      {}},
               [&](const std::string& text) -> std::string {
-                const auto x = parse_number(text);
+                const auto x = parse_finite_number(text);
                 if (!x) return "'" + text + "' is not a number";
                 if (!(*x >= kFieldMin[f] && *x <= kFieldMax[f])) {
                   return "must be within " + number_text(kFieldMin[f]) + " .. " +
@@ -305,7 +299,7 @@ StepOutcome Wizard::datasheet_step(const ControlInfo& info, const std::string& m
                 }
                 return "";
               });
-      v[f] = *parse_number(answer);
+      v[f] = *parse_finite_number(answer);
     }
     capture::AxisParameters p{v[0], v[1], v[2]};
     p.validate(axis);
@@ -694,7 +688,7 @@ void Wizard::spindle_datasheet(const profile::Profile& profile) {
     std::string lower = text;
     for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     if (lower == "none") return "";
-    const auto x = parse_number(text);
+    const auto x = parse_finite_number(text);
     if (!x) return "'" + text + "' is neither a number nor 'none'";
     if (!(*x > 0.0 && *x <= kLargestDatasheetValue)) {
       return "must be within (0, " + number_text(kLargestDatasheetValue) + "]";
@@ -708,7 +702,7 @@ void Wizard::spindle_datasheet(const profile::Profile& profile) {
                                     "none",
                                     {}},
                              number_or_none);
-  const auto kt_value = parse_number(kt);
+  const auto kt_value = parse_finite_number(kt);
   if (!kt_value) return;
   const std::string js =
       ask(t_,
@@ -723,7 +717,7 @@ void Wizard::spindle_datasheet(const profile::Profile& profile) {
   text << in.rdbuf();
   nlohmann::ordered_json document = nlohmann::ordered_json::parse(text.str());
   nlohmann::ordered_json spindle = {{"torque_constant_Nm_per_A", *kt_value}};
-  if (const auto j = parse_number(js)) spindle["inertia_kgm2"] = *j;
+  if (const auto j = parse_finite_number(js)) spindle["inertia_kgm2"] = *j;
   document["spindle"] = spindle;
   const std::string updated = document.dump(2) + "\n";
   profile::parse_profile(updated, state_.profile_file);  // what the monitor will read
